@@ -1,0 +1,109 @@
+//! Cost deltas of local-search moves on a closed walk `w` (`w[0] == w[len-1]`) under an
+//! asymmetric [`ArcCost`]. Each function returns the change in cost and changes nothing.
+//!
+//! Segment reversal needs the cost of the segment in both directions; [`Prefix`] keeps
+//! forward and backward prefix sums so that costs O(1).
+
+use crate::path_cost::ArcCost;
+
+/// Forward and backward prefix sums of a walk: `fwd[k] = sum_{p<k} c(w_p, w_{p+1})`,
+/// `bwd[k] = sum_{p<k} c(w_{p+1}, w_p)`.
+#[derive(Clone, Debug, Default)]
+pub struct Prefix {
+    /// Forward prefix sums.
+    pub fwd: Vec<f64>,
+    /// Backward prefix sums.
+    pub bwd: Vec<f64>,
+}
+
+impl Prefix {
+    /// Recomputes both sums for `w`.
+    pub fn build<C: ArcCost>(&mut self, c: &C, w: &[u32]) {
+        self.fwd.clear();
+        self.bwd.clear();
+        let (mut f, mut b) = (0.0, 0.0);
+        self.fwd.push(0.0);
+        self.bwd.push(0.0);
+        for p in w.windows(2) {
+            f += c.c(p[0] as usize, p[1] as usize);
+            b += c.c(p[1] as usize, p[0] as usize);
+            self.fwd.push(f);
+            self.bwd.push(b);
+        }
+    }
+    /// Cost of `w[i..=j]` walked backwards minus walked forwards.
+    #[inline(always)]
+    pub fn reversal_gain(&self, i: usize, j: usize) -> f64 {
+        (self.bwd[j] - self.bwd[i]) - (self.fwd[j] - self.fwd[i])
+    }
+}
+
+/// Reversing `w[i..=j]` (`1 <= i < j <= len-2`).
+#[inline(always)]
+pub fn two_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize) -> f64 {
+    let (a, b, d, e) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
+    c.c(a, d) + c.c(b, e) - c.c(a, b) - c.c(d, e) + pre.reversal_gain(i, j)
+}
+
+/// Moving `w[i..=j]` (`1 <= i <= j <= len-2`) to sit between `w[k]` and `w[k+1]`, where
+/// `k < i-1` or `k > j`; `rev` inserts it reversed.
+#[inline(always)]
+pub fn or_opt<C: ArcCost>(
+    c: &C,
+    w: &[u32],
+    pre: &Prefix,
+    i: usize,
+    j: usize,
+    k: usize,
+    rev: bool,
+) -> f64 {
+    let (p, s0, s1, q) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
+    let (x, y) = (w[k] as usize, w[k + 1] as usize);
+    let removed = c.c(p, s0) + c.c(s1, q) + c.c(x, y);
+    let (head, tail, inner) = if rev {
+        (s1, s0, pre.reversal_gain(i, j))
+    } else {
+        (s0, s1, 0.0)
+    };
+    c.c(p, q) + c.c(x, head) + c.c(tail, y) + inner - removed
+}
+
+/// Double bridge / segment exchange: the walk `A B C D` with cuts after `i`, `j`, `k`
+/// (`0 <= i < j < k < len-1`) becomes `A C B D` (orientation kept, so exact for ATSP).
+#[inline(always)]
+pub fn swap_segments<C: ArcCost>(c: &C, w: &[u32], i: usize, j: usize, k: usize) -> f64 {
+    let (a, b) = (w[i] as usize, w[i + 1] as usize);
+    let (d, e) = (w[j] as usize, w[j + 1] as usize);
+    let (f, g) = (w[k] as usize, w[k + 1] as usize);
+    c.c(a, e) + c.c(f, b) + c.c(d, g) - c.c(a, b) - c.c(d, e) - c.c(f, g)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path_cost::{walk_cost, Dense};
+
+    fn inst(n: usize) -> Vec<f64> {
+        (0..n * n).map(|k| ((k * 2654435761usize) % 1000) as f64 / 10.0).collect()
+    }
+
+    #[test]
+    fn deltas_match_recompute() {
+        let n = 9;
+        let m = inst(n);
+        let c = Dense { c: &m, n };
+        let w: Vec<u32> = (0..n as u32).chain([0]).collect();
+        let mut pre = Prefix::default();
+        pre.build(&c, &w);
+        let base = walk_cost(&c, &w);
+        let len = w.len();
+        for i in 1..len - 1 {
+            for j in i + 1..len - 1 {
+                let mut v = w.clone();
+                v[i..=j].reverse();
+                let d = two_opt(&c, &w, &pre, i, j);
+                assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9);
+            }
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! Cost of a sequence of points in a flat row-major matrix, and the [`ArcCost`] view that
+//! lets the same loops run on a plain matrix or on one with a virtual zero-cost dummy node.
+
+/// Cost of the arc `i -> j`. Implemented by [`Dense`] and [`WithDummy`]; search loops are
+/// generic over it so the choice is made once, outside the loop.
+pub trait ArcCost: Sync {
+    /// Number of nodes, including a dummy if there is one.
+    fn len(&self) -> usize;
+    /// Cost of `i -> j`.
+    fn c(&self, i: usize, j: usize) -> f64;
+    /// True when there are no nodes.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A dense `n x n` row-major matrix.
+#[derive(Clone, Copy, Debug)]
+pub struct Dense<'a> {
+    /// Row-major costs, `n * n` entries.
+    pub c: &'a [f64],
+    /// Number of nodes.
+    pub n: usize,
+}
+
+impl ArcCost for Dense<'_> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.n
+    }
+    #[inline(always)]
+    fn c(&self, i: usize, j: usize) -> f64 {
+        self.c[i * self.n + j]
+    }
+}
+
+/// A dense matrix plus one dummy node (index `n`) joined to every node at cost 0.
+/// A closed tour through it is an open path through the real nodes.
+#[derive(Clone, Copy, Debug)]
+pub struct WithDummy<'a> {
+    /// Row-major costs of the real nodes, `n * n` entries.
+    pub c: &'a [f64],
+    /// Number of real nodes; the dummy is node `n`.
+    pub n: usize,
+}
+
+impl ArcCost for WithDummy<'_> {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.n + 1
+    }
+    #[inline(always)]
+    fn c(&self, i: usize, j: usize) -> f64 {
+        if i == self.n || j == self.n {
+            0.0
+        } else {
+            self.c[i * self.n + j]
+        }
+    }
+}
+
+/// Sum of `c[p_k, p_{k+1}]` along `order` (an open path), in a flat `n x n` matrix.
+#[inline]
+pub fn path_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
+    let mut s = 0.0;
+    for w in order.windows(2) {
+        s += c[w[0] as usize * n + w[1] as usize];
+    }
+    s
+}
+
+/// Cost of the closed tour through `order` (returns to the first point).
+#[inline]
+pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
+    match (order.first(), order.last()) {
+        (Some(&f), Some(&l)) if order.len() > 1 => {
+            path_cost(c, n, order) + c[l as usize * n + f as usize]
+        }
+        _ => 0.0,
+    }
+}
+
+/// Cost of a closed walk `w` (with `w[0] == w[len-1]`, or any sequence) under an [`ArcCost`].
+#[inline]
+pub fn walk_cost<C: ArcCost>(c: &C, w: &[u32]) -> f64 {
+    w.windows(2).map(|p| c.c(p[0] as usize, p[1] as usize)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tour_adds_the_closing_arc() {
+        let c = [0.0, 1.0, 2.0, 3.0, 0.0, 4.0, 5.0, 6.0, 0.0];
+        assert_eq!(path_cost(&c, 3, &[0, 1, 2]), 5.0);
+        assert_eq!(tour_cost(&c, 3, &[0, 1, 2]), 10.0);
+        let d = WithDummy { c: &c, n: 3 };
+        assert_eq!(walk_cost(&d, &[3, 0, 1, 2, 3]), 5.0);
+    }
+}

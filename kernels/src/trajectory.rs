@@ -1,0 +1,231 @@
+//! Cubic point-to-point trajectories in phase space.
+//!
+//! A point of an m = 2k dimensional phase space is stored as `[x_1..x_k, v_1..v_k]`.
+//! Between two points every axis follows a cubic with one shared duration `T`; acceleration
+//! is linear in time, so the limit `|a| <= a_max` only has to hold at both ends.
+//! With `u = 1/T` each end acceleration is a quadratic through the origin,
+//! `q(u) = c u^2 + d u`, and the feasible set of `u` for one quadratic is `[0, lo] U [hi, top]`
+//! (a gap appears when the parabola dips below `-a_max` before rising to `+a_max`).
+//! The minimum time is `1 / u*` where `u*` is the largest `u` feasible for every quadratic.
+
+/// End-acceleration quadratic `c u^2 + d u` normalised so that `c >= 0`,
+/// reduced to its feasible set `[0, lo] U [hi, top]` (no gap when `lo == hi`).
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    lo: f64,
+    hi: f64,
+    top: f64,
+}
+
+#[inline(always)]
+fn window(c: f64, d: f64, amax: f64) -> Window {
+    debug_assert!(c >= 0.0);
+    if c == 0.0 {
+        let top = if d == 0.0 { f64::INFINITY } else { amax / d.abs() };
+        return Window { lo: top, hi: top, top };
+    }
+    // Positive root of c u^2 + d u = amax, in the cancellation-free form.
+    let top = 2.0 * amax / (d + (d * d + 4.0 * c * amax).sqrt());
+    let disc = d * d - 4.0 * c * amax;
+    if d < 0.0 && disc > 0.0 {
+        // The parabola goes below -amax between the roots of c u^2 + d u + amax = 0.
+        let s = disc.sqrt();
+        let lo = 2.0 * amax / (-d + s);
+        let hi = (-d + s) / (2.0 * c);
+        Window { lo, hi, top }
+    } else {
+        Window { lo: top, hi: top, top }
+    }
+}
+
+/// Largest `u` in the intersection of the windows: start at the smallest top and drop to the
+/// lower edge of any gap it falls into, until no gap contains it.
+#[inline(always)]
+fn largest_feasible(ws: &[Window]) -> f64 {
+    let mut u = f64::INFINITY;
+    for w in ws {
+        u = u.min(w.top);
+    }
+    loop {
+        let mut moved = false;
+        for w in ws {
+            if u > w.lo && u < w.hi {
+                u = w.lo;
+                moved = true;
+            }
+        }
+        if !moved {
+            return u;
+        }
+    }
+}
+
+/// Maximum number of position axes handled on the stack (m = 2k <= 32).
+pub const MAX_AXES: usize = 16;
+
+/// Exact minimum duration `T*` from `p` to `q` (each `[x_1..x_k, v_1..v_k]`) under
+/// `|a| <= amax` on every axis. Returns `0.0` only when no motion is needed (same point at rest).
+#[inline]
+pub fn exact_min_time(p: &[f64], q: &[f64], k: usize, amax: f64) -> f64 {
+    debug_assert!(k <= MAX_AXES);
+    let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 2 * MAX_AXES];
+    for a in 0..k {
+        let dx = q[a] - p[a];
+        let (vi, vj) = (p[k + a], q[k + a]);
+        // a(0) = 6 dx u^2 - 2 (2 vi + vj) u ; a(T) = -6 dx u^2 + 2 (vi + 2 vj) u.
+        // Flip signs so that c >= 0: |q| <= amax is symmetric.
+        let s = if dx < 0.0 { -1.0 } else { 1.0 };
+        let c = 6.0 * dx.abs();
+        ws[2 * a] = window(c, -2.0 * s * (2.0 * vi + vj), amax);
+        ws[2 * a + 1] = window(c, -2.0 * s * (vi + 2.0 * vj), amax);
+    }
+    let u = largest_feasible(&ws[..2 * k]);
+    if u.is_infinite() {
+        0.0
+    } else {
+        1.0 / u
+    }
+}
+
+/// Exact energy `sum over axes of the integral of a(t)^2 over [0, T]` at duration `t`.
+#[inline]
+pub fn exact_energy(p: &[f64], q: &[f64], k: usize, t: f64) -> f64 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    let mut e = 0.0;
+    for a in 0..k {
+        let dx = q[a] - p[a];
+        let (vi, vj) = (p[k + a], q[k + a]);
+        let a2 = (3.0 * dx - (2.0 * vi + vj) * t) / (t * t);
+        let a3 = ((vi + vj) * t - 2.0 * dx) / (t * t * t);
+        e += 4.0 * a2 * a2 * t + 12.0 * a2 * a3 * t * t + 12.0 * a3 * a3 * t * t * t;
+    }
+    e
+}
+
+/// Exact arc: `(T*, energy at T*)`.
+#[inline]
+pub fn exact_arc(p: &[f64], q: &[f64], k: usize, amax: f64) -> (f64, f64) {
+    let t = exact_min_time(p, q, k, amax);
+    (t, exact_energy(p, q, k, t))
+}
+
+/// Largest end acceleration over all axes at duration `t` (exact cubic coefficients).
+pub fn max_end_accel(p: &[f64], q: &[f64], k: usize, t: f64) -> f64 {
+    let mut m: f64 = 0.0;
+    for a in 0..k {
+        let dx = q[a] - p[a];
+        let (vi, vj) = (p[k + a], q[k + a]);
+        let a0 = 6.0 * dx / (t * t) - 2.0 * (2.0 * vi + vj) / t;
+        let a1 = -6.0 * dx / (t * t) + 2.0 * (vi + 2.0 * vj) / t;
+        m = m.max(a0.abs()).max(a1.abs());
+    }
+    m
+}
+
+/// The published code's duration schedule: `(dt0, up, back, fine)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperSchedule {
+    /// Starting duration.
+    pub dt0: f64,
+    /// Growth factor of the coarse search.
+    pub up: f64,
+    /// One step back after the coarse search.
+    pub back: f64,
+    /// Growth factor of the fine search.
+    pub fine: f64,
+}
+
+impl PaperSchedule {
+    /// 2D experiments: (0.2, 1.1, 0.9, 1.02).
+    pub const TWO_D: PaperSchedule = PaperSchedule { dt0: 0.2, up: 1.1, back: 0.9, fine: 1.02 };
+    /// 6D experiments: (1.5, 1.10, 0.9, 1.04).
+    pub const SIX_D: PaperSchedule = PaperSchedule { dt0: 1.5, up: 1.10, back: 0.9, fine: 1.04 };
+}
+
+/// Cubic coefficients `(a2, a3)` in the published code's arithmetic.
+#[inline(always)]
+fn paper_coeffs(x0: f64, v0: f64, x1: f64, v1: f64, dt: f64) -> (f64, f64) {
+    let dx = x1 - x0;
+    let dv = v1 - v0;
+    let b0 = dt;
+    let b1 = dt * dt;
+    let b2 = dt * dt * dt;
+    let b3 = 2.0 * dt;
+    let b4 = 3.0 * dt * dt;
+    let a3 = (dv - (b3 / b1) * (dx - v0 * b0)) / (b4 - b2 * b3 / b1);
+    let a2 = (dx - v0 * b0 - a3 * b2) / b1;
+    (a2, a3)
+}
+
+#[inline(always)]
+fn paper_violated(p: &[f64], q: &[f64], k: usize, dt: f64, amax: f64) -> bool {
+    let mut m: f64 = 0.0;
+    for a in 0..k {
+        let (a2, a3) = paper_coeffs(p[a], p[k + a], q[a], q[k + a], dt);
+        let acc0 = 2.0 * a2 + 6.0 * a3 * 0.0;
+        let acc1 = 2.0 * a2 + 6.0 * a3 * dt;
+        m = m.max(acc0.abs()).max(acc1.abs());
+    }
+    m > amax
+}
+
+/// The published code's duration: grow by `up` until feasible, step back once, grow by `fine`.
+pub fn paper_time(p: &[f64], q: &[f64], k: usize, amax: f64, s: PaperSchedule) -> f64 {
+    let mut dt = s.dt0;
+    while paper_violated(p, q, k, dt, amax) {
+        dt *= s.up;
+    }
+    dt *= s.back;
+    while paper_violated(p, q, k, dt, amax) {
+        dt *= s.fine;
+    }
+    dt
+}
+
+/// The published code's 2D energy: `T * mean a(t)^2` over the 21 samples `t = i T / 20`.
+pub fn paper_energy_2d(p: &[f64], q: &[f64], dt: f64) -> f64 {
+    let (a2, a3) = paper_coeffs(p[0], p[1], q[0], q[1], dt);
+    let mut c = 0.0;
+    for i in 0..=20u32 {
+        let t = if i == 20 { dt } else { dt * f64::from(i) / 20.0 };
+        let a = 2.0 * a2 + 6.0 * a3 * t;
+        c += dt * a * a / 21.0;
+    }
+    c
+}
+
+/// The published code's 6D (and general k) energy: per axis only the first three of its 20
+/// samples `t = i T / 19` are used, each weighted `T / 3`.
+pub fn paper_energy_nd(p: &[f64], q: &[f64], k: usize, dt: f64) -> f64 {
+    let mut c = 0.0;
+    for a in 0..k {
+        let (a2, a3) = paper_coeffs(p[a], p[k + a], q[a], q[k + a], dt);
+        for i in 0..3u32 {
+            let t = dt * f64::from(i) / 19.0;
+            let acc = 2.0 * a2 + 6.0 * a3 * t;
+            c += dt * acc * acc / 3.0;
+        }
+    }
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_interval_window_takes_the_short_branch() {
+        let t = exact_min_time(&[0.0, 1.0], &[0.1, 1.0], 1, 2.0);
+        assert!((t - 0.09690).abs() < 5e-5, "{t}");
+        assert!(max_end_accel(&[0.0, 1.0], &[0.1, 1.0], 1, t) <= 2.0 + 1e-9);
+    }
+
+    #[test]
+    fn resting_point_to_itself_costs_nothing() {
+        assert_eq!(exact_min_time(&[0.3, 0.0], &[0.3, 0.0], 1, 2.0), 0.0);
+        // A moving point must leave and come back: a loop of positive duration.
+        assert!(exact_min_time(&[0.3, 0.2], &[0.3, 0.2], 1, 2.0) > 0.0);
+    }
+}

@@ -1,0 +1,8 @@
+//! The flat, row-major cost matrix: built in parallel, saved and memory-mapped, summarised.
+
+pub mod build;
+pub mod cost_matrix;
+pub mod file;
+pub mod stats;
+
+pub use cost_matrix::{CostMatrix, MatrixMeta};

@@ -1,0 +1,149 @@
+//! Summary statistics of a cost matrix: range, asymmetry, triangle inequality, distinct values.
+
+use super::CostMatrix;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+
+/// Triangle checks are exhaustive up to this many nodes, sampled above.
+pub const EXACT_TRIANGLE_LIMIT: usize = 800;
+/// Triples drawn when sampling the triangle inequality.
+pub const TRIANGLE_SAMPLES: u64 = 2_000_000;
+
+/// Matrix statistics (JSON keys as named).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MatrixStats {
+    /// Nodes.
+    pub n: usize,
+    /// Mean off-diagonal entry.
+    pub mean: f64,
+    /// Smallest off-diagonal entry.
+    pub min: f64,
+    /// Largest off-diagonal entry.
+    pub max: f64,
+    /// Unordered pairs {i, j} with c_ij != c_ji.
+    pub asymmetric_pairs: u64,
+    /// Mean |c_ij - c_ji| over unordered pairs.
+    pub mean_asymmetry: f64,
+    /// Triples (i, j, k), all distinct, with c_ik > c_ij + c_jk (relative slack 1e-12).
+    pub triangle_violations: u64,
+    /// Triples examined (n(n-1)(n-2) when exhaustive).
+    pub triangle_checked: u64,
+    /// Whether the triangle check was exhaustive or a seeded sample.
+    pub triangle_exhaustive: bool,
+    /// Distinct off-diagonal values (exact f64 equality).
+    pub distinct_values: u64,
+    /// Content id of the instance.
+    pub instance_id: String,
+}
+
+/// Computes [`MatrixStats`]; the triangle sample (large n) is drawn with `seed`.
+pub fn stats(m: &CostMatrix, seed: u64) -> MatrixStats {
+    let n = m.n();
+    let d = m.data();
+    let (sum, min, max) = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut s = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+            for (j, &v) in m.row(i).iter().enumerate() {
+                if i != j {
+                    s.0 += v;
+                    s.1 = s.1.min(v);
+                    s.2 = s.2.max(v);
+                }
+            }
+            s
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold((0.0, f64::INFINITY, f64::NEG_INFINITY), |a, b| (a.0 + b.0, a.1.min(b.1), a.2.max(b.2)));
+    let arcs = (n * n.saturating_sub(1)) as f64;
+    let (asym, asum) = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut c = (0u64, 0.0);
+            for j in i + 1..n {
+                let diff = (d[i * n + j] - d[j * n + i]).abs();
+                if diff != 0.0 {
+                    c.0 += 1;
+                }
+                c.1 += diff;
+            }
+            c
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold((0u64, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let pairs = (n * n.saturating_sub(1) / 2).max(1) as f64;
+    let violated = |i: usize, j: usize, k: usize| {
+        let direct = d[i * n + k];
+        let via = d[i * n + j] + d[j * n + k];
+        direct > via + 1e-12 * direct.abs().max(via.abs())
+    };
+    let (viol, checked, exhaustive) = if n < 3 {
+        (0, 0, true)
+    } else if n <= EXACT_TRIANGLE_LIMIT {
+        let v: u64 = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let mut c = 0;
+                for j in 0..n {
+                    for k in 0..n {
+                        if i != j && j != k && i != k && violated(i, j, k) {
+                            c += 1;
+                        }
+                    }
+                }
+                c
+            })
+            .sum();
+        (v, (n * (n - 1) * (n - 2)) as u64, true)
+    } else {
+        let chunks = 64u64;
+        let per = TRIANGLE_SAMPLES / chunks;
+        let v: u64 = (0..chunks)
+            .into_par_iter()
+            .map(|t| {
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ t.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+                let mut c = 0;
+                for _ in 0..per {
+                    let i = rng.gen_range(0..n);
+                    let mut j = rng.gen_range(0..n - 1);
+                    if j >= i {
+                        j += 1;
+                    }
+                    let k = loop {
+                        let k = rng.gen_range(0..n);
+                        if k != i && k != j {
+                            break k;
+                        }
+                    };
+                    if violated(i, j, k) {
+                        c += 1;
+                    }
+                }
+                c
+            })
+            .sum();
+        (v, per * chunks, false)
+    };
+    let mut vals: Vec<u64> = (0..n)
+        .into_par_iter()
+        .flat_map_iter(|i| m.row(i).iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, v)| v.to_bits()))
+        .collect();
+    vals.par_sort_unstable();
+    vals.dedup();
+    MatrixStats {
+        n,
+        mean: if arcs > 0.0 { sum / arcs } else { 0.0 },
+        min: if n > 1 { min } else { 0.0 },
+        max: if n > 1 { max } else { 0.0 },
+        asymmetric_pairs: asym,
+        mean_asymmetry: asum / pairs,
+        triangle_violations: viol,
+        triangle_checked: checked,
+        triangle_exhaustive: exhaustive,
+        distinct_values: vals.len() as u64,
+        instance_id: m.meta.instance_id.clone(),
+    }
+}
