@@ -19,6 +19,7 @@
 #![deny(missing_docs)]
 
 pub mod bound;
+pub mod cli;
 pub mod cost;
 pub mod error;
 pub mod experiment;

@@ -1,1 +1,276 @@
-fn main(){}
+//! The `phasetsp` command line. Arguments are parsed and validated first (clap), then turned
+//! into an instance by [`phasetsp::cli::instance_args`], then handed to the library.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use phasetsp::cli::instance_args::{Instance, InstanceArgs};
+use phasetsp::io::{points_csv, tsplib};
+use phasetsp::matrix::{file, stats};
+use phasetsp::path::{self, Objective};
+use phasetsp::search::{self, Method, NnStarts, Options, Start, Stop};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(name = "phasetsp", version, about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Write the instance's points as CSV.
+    Grid {
+        #[command(flatten)]
+        inst: InstanceArgs,
+        /// Output CSV.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Build the cost matrix; save it (binary, memory-mappable) or as TSPLIB; print statistics.
+    Matrix {
+        #[command(flatten)]
+        inst: InstanceArgs,
+        /// Save the matrix in the binary format.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Save the matrix as a TSPLIB ATSP file.
+        #[arg(long)]
+        tsplib_out: Option<PathBuf>,
+        /// Multiply costs by this and round, for integer-only solvers (TSPLIB output).
+        #[arg(long)]
+        scale: Option<f64>,
+        /// Print statistics.
+        #[arg(long)]
+        stats: bool,
+        /// One JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Cost of a given path.
+    Eval {
+        #[command(flatten)]
+        inst: InstanceArgs,
+        /// Comma-separated 0-based point indices.
+        #[arg(long, allow_hyphen_values = true)]
+        path: String,
+        /// Objective (default: path for phase spaces, tour for TSPLIB).
+        #[arg(long, value_enum)]
+        objective: Option<Objective>,
+        /// One JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Search for a cheap (or provably optimal) path.
+    Solve {
+        #[command(flatten)]
+        inst: InstanceArgs,
+        #[command(flatten)]
+        search: SearchArgs,
+        /// Search method.
+        #[arg(long, value_enum, default_value_t = Method::Ils)]
+        method: Method,
+    },
+    /// Lower bounds (assignment problem) for a certified gap.
+    Bound {
+        #[command(flatten)]
+        inst: InstanceArgs,
+        /// Objective (default: path for phase spaces, tour for TSPLIB).
+        #[arg(long, value_enum)]
+        objective: Option<Objective>,
+        /// One JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Debug, clap::Args)]
+struct SearchArgs {
+    /// Objective (default: path for phase spaces, tour for TSPLIB).
+    #[arg(long, value_enum)]
+    objective: Option<Objective>,
+    /// Wall-clock limit in seconds.
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Independent runs (nn searches; local-search restarts).
+    #[arg(long)]
+    runs: Option<usize>,
+    /// Random paths drawn by `sample`.
+    #[arg(long, default_value_t = 100_000)]
+    samples: u64,
+    /// Start of improvement methods: nn, random, or a file with a comma-separated order.
+    #[arg(long, default_value = "nn")]
+    start: String,
+    /// Start rule of nearest neighbour.
+    #[arg(long, value_enum, default_value_t = NnStarts::Paper)]
+    nn_starts: NnStarts,
+    /// Relative tie tolerance of nearest neighbour.
+    #[arg(long, default_value_t = 0.02)]
+    tie_tol: f64,
+    /// Histogram bins.
+    #[arg(long, default_value_t = 50)]
+    bins: usize,
+    /// Kicks per ILS run (reproducible stopping rule instead of the clock).
+    #[arg(long)]
+    iterations: Option<u64>,
+    /// Let brute force run above its safe size.
+    #[arg(long)]
+    force: bool,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn print_json(v: &serde_json::Value) -> Result<()> {
+    println!("{}", serde_json::to_string_pretty(v)?);
+    Ok(())
+}
+
+fn with_instance(mut v: serde_json::Value, inst: &Instance) -> serde_json::Value {
+    if let Some(o) = v.as_object_mut() {
+        o.insert("instance".into(), inst.name.clone().into());
+        o.insert("instance_id".into(), inst.id.clone().into());
+    }
+    v
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.cmd {
+        Cmd::Grid { inst, out } => {
+            let (name, pts) = inst.points()?.context("grid needs --dim/--n or --points, not a matrix source")?;
+            points_csv::write(&pts, &out)?;
+            eprintln!("{name}: {} points, instance {} -> {}", pts.len(), pts.id(), out.display());
+        }
+        Cmd::Matrix { inst, out, tsplib_out, scale, stats: want, json } => {
+            let i = inst.resolve()?;
+            if let Some(o) = &out {
+                file::save(&i.matrix, o)?;
+            }
+            if let Some(o) = &tsplib_out {
+                tsplib::write(&i.matrix, &i.name.replace(' ', "_"), scale, o)?;
+            }
+            if want || json {
+                let s = stats::stats(&i.matrix, inst.seed);
+                if json {
+                    print_json(&with_instance(serde_json::to_value(&s)?, &i))?;
+                } else {
+                    println!("{} (instance {}): n = {}", i.name, i.id, s.n);
+                    println!("  mean {:.7}  min {:.7}  max {:.7}", s.mean, s.min, s.max);
+                    println!("  asymmetric pairs {} (mean |c_ij - c_ji| {:.6})", s.asymmetric_pairs, s.mean_asymmetry);
+                    println!(
+                        "  triangle violations {} of {} triples ({})",
+                        s.triangle_violations,
+                        s.triangle_checked,
+                        if s.triangle_exhaustive { "all" } else { "sampled" }
+                    );
+                    println!("  distinct values {}", s.distinct_values);
+                }
+            } else if out.is_none() && tsplib_out.is_none() {
+                println!("{}: n = {} (instance {}); use --stats, --out or --tsplib-out", i.name, i.matrix.n(), i.id);
+            }
+        }
+        Cmd::Eval { inst, path: p, objective, json } => {
+            let i = inst.resolve()?;
+            let order = path::parse_list(&p)?;
+            let obj = objective.unwrap_or(i.default_objective);
+            let c = path::checked_cost(&i.matrix, obj, &order)?;
+            if json {
+                print_json(&with_instance(serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }), &i))?;
+            } else {
+                println!("{c}");
+            }
+        }
+        Cmd::Solve { inst, search: s, method } => {
+            let i = inst.resolve()?;
+            let obj = s.objective.unwrap_or(i.default_objective);
+            let opt = options(&s, inst.seed)?;
+            let r = search::run(&i.matrix, obj, method, &opt)?;
+            if s.json {
+                let mut v = with_instance(serde_json::to_value(&r)?, &i);
+                v["seed"] = inst.seed.into();
+                v["threads"] = rayon::current_num_threads().into();
+                print_json(&v)?;
+            } else {
+                println!("{} on {} (instance {}), {} objective", r.method, i.name, i.id, obj.name());
+                println!("  cost {}{}", r.cost, if r.optimal { " (optimal)" } else { "" });
+                if let Some(lb) = r.lower_bound {
+                    println!("  lower bound {lb}  gap {:.4}%", 100.0 * (r.cost - lb) / lb.abs().max(1e-300));
+                }
+                if let Some(rs) = &r.runs {
+                    println!("  runs {}: mean {:.4} sd {:.4} min {:.4} max {:.4}", rs.count, rs.mean, rs.sd, rs.min, rs.max);
+                }
+                if let Some(t) = &r.ties {
+                    println!("  ties: largest {} ({} of {} steps tied)", t.max, t.tied_steps, t.steps);
+                }
+                if let Some(c) = r.optimal_count {
+                    println!("  optimal orders: {c}");
+                }
+                println!("  path {}", r.path.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
+                println!("  {:.3} s{}", r.seconds, if r.interrupted { " (stopped early)" } else { "" });
+            }
+        }
+        Cmd::Bound { inst, objective, json } => {
+            let i = inst.resolve()?;
+            let obj = objective.unwrap_or(i.default_objective);
+            let b = phasetsp::bound::bounds(&i.matrix, obj)?;
+            if json {
+                print_json(&with_instance(serde_json::to_value(&b)?, &i))?;
+            } else {
+                println!("{} (instance {}), {} objective", i.name, i.id, obj.name());
+                println!("  assignment bound {}", b.assignment);
+                println!("  lagrangian bound {}", b.lagrangian);
+                println!("  {:.3} s", b.seconds);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
+    if let Some(t) = s.threads {
+        if t == 0 {
+            bail!("invalid threads: must be >= 1");
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("setting up threads")?;
+    }
+    let start = match s.start.as_str() {
+        "nn" => Start::Nn,
+        "random" => Start::Random,
+        f => {
+            let text = std::fs::read_to_string(f).with_context(|| format!("--start {f}: not nn, random or a readable file"))?;
+            Start::Given(path::parse_list(&text)?)
+        }
+    };
+    let stop = Stop::new();
+    let flag = stop.flag();
+    // Ctrl-C stops the search, which then reports its best so far (optimal: false).
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    Ok(Options {
+        time_limit: s.time_limit,
+        seed,
+        runs: s.runs,
+        samples: s.samples,
+        start,
+        nn_starts: s.nn_starts,
+        tie_tol: s.tie_tol,
+        bins: s.bins,
+        max_memory: None,
+        force: s.force,
+        iterations: s.iterations,
+        keep_samples: 0,
+        progress: !s.json && std::io::stderr().is_terminal(),
+        stop,
+    })
+}

@@ -1,1 +1,323 @@
-//! search
+//! Search methods, one per file, all over a [`CostMatrix`] and an [`Objective`].
+//!
+//! * exact: [`brute`] (every path, with the full cost distribution), [`held_karp`] (dynamic
+//!   programming), [`branch_bound`] (assignment-bound branch and bound);
+//! * heuristics: [`nearest`] (multi-start nearest neighbour with tie sets), [`sample`] (random
+//!   permutations), [`two_opt`], [`or_opt`], [`ils`] (iterated local search).
+//!
+//! [`run`] dispatches on [`Method`] and returns a [`SearchResult`] whose JSON form is what the
+//! CLI prints. Every parallel task derives its RNG from `(seed, task index)`, so the same seed
+//! gives the same result whatever the number of threads (time-limited runs excepted: they stop
+//! on the clock).
+
+pub mod branch_bound;
+pub mod brute;
+pub mod held_karp;
+pub mod ils;
+pub mod local;
+pub mod nearest;
+pub mod or_opt;
+pub mod patching;
+pub mod sample;
+pub mod stop;
+pub mod two_opt;
+
+use crate::error::{Error, Result};
+use crate::matrix::CostMatrix;
+use crate::path::Objective;
+use crate::stats::Summary;
+pub use stop::Stop;
+
+/// The search methods (CLI spelling in brackets).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Method {
+    /// Every path (`brute`).
+    Brute,
+    /// Held-Karp dynamic programming (`dp`).
+    Dp,
+    /// Branch and bound on the assignment bound (`bnb`).
+    Bnb,
+    /// brute, dp or bnb by size (`exact`).
+    Exact,
+    /// Multi-start nearest neighbour with 2% tie sets (`nn`).
+    Nn,
+    /// Uniform random paths (`sample`).
+    Sample,
+    /// 2-opt local search (`2opt`).
+    #[value(name = "2opt")]
+    #[serde(rename = "2opt")]
+    TwoOpt,
+    /// Or-opt local search (`oropt`).
+    #[value(name = "oropt")]
+    #[serde(rename = "oropt")]
+    OrOpt,
+    /// Iterated local search (`ils`).
+    Ils,
+}
+
+impl Method {
+    /// The CLI spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Brute => "brute",
+            Method::Dp => "dp",
+            Method::Bnb => "bnb",
+            Method::Exact => "exact",
+            Method::Nn => "nn",
+            Method::Sample => "sample",
+            Method::TwoOpt => "2opt",
+            Method::OrOpt => "oropt",
+            Method::Ils => "ils",
+        }
+    }
+}
+
+/// Where improvement methods start.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Start {
+    /// The best of the nearest-neighbour runs (default).
+    Nn,
+    /// A uniformly random permutation per run.
+    Random,
+    /// A given order.
+    Given(Vec<u32>),
+}
+
+/// How nearest-neighbour runs pick their start points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NnStarts {
+    /// The published rule: more than 2n runs spread evenly over all starts, else random starts.
+    Paper,
+    /// Every point once (runs = n).
+    All,
+    /// Uniform random starts with replacement.
+    Random,
+}
+
+/// Search options; every field has a documented default.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Wall-clock limit in seconds (default none; improvement methods default to 1 s).
+    pub time_limit: Option<f64>,
+    /// Seed of every random choice (default 1).
+    pub seed: u64,
+    /// Independent runs (nn: searches, default 10; local search: restarts, default 1 per thread).
+    pub runs: Option<usize>,
+    /// Random paths for `sample` (default 100,000).
+    pub samples: u64,
+    /// Start of improvement methods (default nearest neighbour).
+    pub start: Start,
+    /// Start rule of nearest neighbour (default the published one).
+    pub nn_starts: NnStarts,
+    /// Relative tie tolerance of nearest neighbour (default 0.02).
+    pub tie_tol: f64,
+    /// Histogram bins (default 50).
+    pub bins: usize,
+    /// Memory cap in bytes for dp (default: what the system reports available).
+    pub max_memory: Option<u128>,
+    /// Let brute run above its safe size.
+    pub force: bool,
+    /// Kicks per ILS run when no time limit is given (default 20,000 x n / 729 capped).
+    pub iterations: Option<u64>,
+    /// Keep this many sampled costs for Q-Q plots (default 0).
+    pub keep_samples: usize,
+    /// Show progress bars (set by the CLI on a terminal without --json).
+    pub progress: bool,
+    /// Interruption and deadline.
+    pub stop: Stop,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            time_limit: None,
+            seed: 1,
+            runs: None,
+            samples: 100_000,
+            start: Start::Nn,
+            nn_starts: NnStarts::Paper,
+            tie_tol: 0.02,
+            bins: 50,
+            max_memory: None,
+            force: false,
+            iterations: None,
+            keep_samples: 0,
+            progress: false,
+            stop: Stop::default(),
+        }
+    }
+}
+
+/// Statistics over independent runs (JSON key `runs`).
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+pub struct RunStats {
+    /// Number of runs.
+    pub count: u64,
+    /// Mean cost.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub sd: f64,
+    /// Best cost.
+    pub min: f64,
+    /// Worst cost.
+    pub max: f64,
+}
+
+impl RunStats {
+    /// From a list of costs.
+    pub fn of(costs: &[f64]) -> RunStats {
+        let n = costs.len() as f64;
+        let mean = costs.iter().sum::<f64>() / n.max(1.0);
+        let var = if costs.len() > 1 { costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+        RunStats {
+            count: costs.len() as u64,
+            mean,
+            sd: var.sqrt(),
+            min: costs.iter().copied().fold(f64::INFINITY, f64::min),
+            max: costs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+    /// From a distribution summary.
+    pub fn from_summary(s: &Summary) -> RunStats {
+        RunStats { count: s.count, mean: s.mean, sd: s.sd, min: s.min, max: s.max }
+    }
+}
+
+/// Tie statistics of nearest neighbour (JSON key `ties`).
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+pub struct TieStats {
+    /// Largest tie set met.
+    pub max: u32,
+    /// `histogram[s]` = number of steps whose tie set had `s` members (index 0 unused).
+    pub histogram: Vec<u64>,
+    /// Steps with more than one candidate.
+    pub tied_steps: u64,
+    /// All steps.
+    pub steps: u64,
+}
+
+/// What a search returns; the CLI prints it as JSON.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SearchResult {
+    /// Method that ran (for `exact`, the one it chose).
+    pub method: String,
+    /// Nodes.
+    pub n: usize,
+    /// `path` or `tour`.
+    pub objective: Objective,
+    /// Best cost found.
+    pub cost: f64,
+    /// Best order, 0-based indices in the instance's point order.
+    pub path: Vec<u32>,
+    /// True only when the cost is proven optimal.
+    pub optimal: bool,
+    /// Proven lower bound, when the method has one.
+    pub lower_bound: Option<f64>,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Statistics over runs (heuristics).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub runs: Option<RunStats>,
+    /// Full cost distribution (brute, sample).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distribution: Option<Summary>,
+    /// Tie statistics (nn).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ties: Option<TieStats>,
+    /// Number of optimal orders (brute).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_count: Option<u64>,
+    /// The first few optimal orders (brute).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_paths: Option<Vec<Vec<u32>>>,
+    /// Costs of every run (heuristics), in run order.
+    #[serde(skip)]
+    pub run_costs: Vec<f64>,
+    /// Kept sampled costs (sample with `keep_samples`).
+    #[serde(skip)]
+    pub samples: Vec<f64>,
+    /// Arc-cost lookups spent (approximate), for equal-effort comparisons.
+    pub evaluations: u64,
+    /// Set when the search stopped early (time limit or interrupt).
+    pub interrupted: bool,
+}
+
+impl SearchResult {
+    /// A result with only the essentials set.
+    pub fn basic(method: &str, m: &CostMatrix, obj: Objective, cost: f64, path: Vec<u32>, seconds: f64) -> Self {
+        SearchResult {
+            method: method.to_string(),
+            n: m.n(),
+            objective: obj,
+            cost,
+            path,
+            optimal: false,
+            lower_bound: None,
+            seconds,
+            runs: None,
+            distribution: None,
+            ties: None,
+            optimal_count: None,
+            optimal_paths: None,
+            run_costs: Vec::new(),
+            samples: Vec::new(),
+            evaluations: 0,
+            interrupted: false,
+        }
+    }
+}
+
+/// The RNG of parallel task `task` under `seed`: independent streams, fixed per task, so
+/// results do not depend on how tasks are spread over threads.
+pub fn task_rng(seed: u64, task: u64) -> rand_xoshiro::Xoshiro256PlusPlus {
+    use rand::SeedableRng;
+    // SplitMix-style mixing of (seed, task) into one 64-bit seed; seed_from_u64 expands it.
+    let mut z = seed ^ task.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(z ^ (z >> 31))
+}
+
+/// Size up to which `exact` enumerates.
+pub const EXACT_BRUTE_MAX: usize = 9;
+/// Size up to which `exact` uses dynamic programming.
+pub const EXACT_DP_MAX: usize = 20;
+
+/// Runs `method` on `m`.
+pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
+    if m.n() == 0 {
+        return Err(Error::invalid("instance", "no points"));
+    }
+    let mut opt = opt.clone();
+    if opt.stop.deadline().is_none() {
+        if let Some(t) = opt.time_limit {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Error::invalid("time-limit", format!("{t}: must be > 0 seconds")));
+            }
+            opt.stop = opt.stop.with_deadline(t);
+        }
+    }
+    if !(opt.tie_tol >= 0.0 && opt.tie_tol.is_finite()) {
+        return Err(Error::invalid("tie-tol", "must be finite and >= 0"));
+    }
+    let opt = &opt;
+    match method {
+        Method::Brute => brute::solve(m, obj, opt),
+        Method::Dp => held_karp::solve(m, obj, opt),
+        Method::Bnb => branch_bound::solve(m, obj, opt),
+        Method::Exact => {
+            let n = m.n() + usize::from(obj == Objective::Path && m.n() > EXACT_DP_MAX);
+            if m.n() <= EXACT_BRUTE_MAX {
+                brute::solve(m, obj, opt)
+            } else if n <= EXACT_DP_MAX {
+                held_karp::solve(m, obj, opt)
+            } else {
+                branch_bound::solve(m, obj, opt)
+            }
+        }
+        Method::Nn => nearest::solve(m, obj, opt),
+        Method::Sample => sample::solve(m, obj, opt),
+        Method::TwoOpt | Method::OrOpt | Method::Ils => local::solve(m, obj, method, opt),
+    }
+}

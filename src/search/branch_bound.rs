@@ -1,0 +1,200 @@
+//! Branch and bound on the assignment bound (Carpaneto-Toth subtour branching).
+//!
+//! Each node solves the assignment problem with some arcs forced in and some forbidden. If the
+//! assignment is one tour it is feasible; else the subtour with the fewest free arcs
+//! `e_1..e_k` is broken into k children: child r forbids `e_r` and fixes `e_1..e_{r-1}`. A
+//! child's assignment is the parent's re-solved after one forbidden arc: one O(n^2)
+//! augmentation. Depth-first, cheapest child first, pruned against the best tour (started from
+//! an ILS run), with integer rounding of the bound when every cost is integral. At the time
+//! limit it returns the best tour and the smallest bound of the unexplored nodes.
+//! Open paths are solved as tours through a zero-cost dummy node.
+
+use super::{local, Method, Options, SearchResult};
+use crate::bound::assignment::{cycles, Assignment};
+use crate::bound::tour_matrix;
+use crate::error::{Error, Result};
+use crate::matrix::CostMatrix;
+use crate::path::{self, Objective};
+use std::time::Instant;
+
+/// Largest instance accepted (the working matrix is N x N).
+pub const MAX_N: usize = 5000;
+
+struct Bb<'a> {
+    n: usize,
+    w: Vec<f64>,
+    undo: Vec<(usize, f64)>,
+    fixed: Vec<bool>,
+    best: f64,
+    best_succ: Option<Vec<usize>>,
+    integral: bool,
+    nodes: u64,
+    opt: &'a Options,
+    stopped: bool,
+}
+
+impl Bb<'_> {
+    /// Smallest bound that can still beat `best`.
+    fn prunes(&self, lb: f64) -> bool {
+        if self.integral {
+            (lb - 1e-6).ceil() >= self.best - 0.5
+        } else {
+            lb >= self.best - 1e-9 * self.best.abs().max(1.0)
+        }
+    }
+
+    fn set(&mut self, idx: usize, v: f64) {
+        self.undo.push((idx, self.w[idx]));
+        self.w[idx] = v;
+    }
+
+    /// Fixes `a -> b`: every other arc out of `a` or into `b` is forbidden.
+    fn fix(&mut self, a: usize, b: usize) {
+        let n = self.n;
+        for x in 0..n {
+            if x != b && self.w[a * n + x].is_finite() {
+                self.set(a * n + x, f64::INFINITY);
+            }
+            if x != a && self.w[x * n + b].is_finite() {
+                self.set(x * n + b, f64::INFINITY);
+            }
+        }
+        self.fixed[a] = true;
+    }
+
+    fn rollback(&mut self, mark: usize) {
+        while self.undo.len() > mark {
+            let (i, v) = self.undo.pop().unwrap();
+            self.w[i] = v;
+        }
+    }
+
+    /// Explores the subtree of `ap` (bound `lb`); returns the smallest bound left unexplored
+    /// (infinity when the subtree is closed).
+    fn explore(&mut self, ap: Assignment, lb: f64) -> f64 {
+        self.nodes += 1;
+        if self.prunes(lb) {
+            return f64::INFINITY;
+        }
+        if self.stopped || (self.nodes % 64 == 0 && self.opt.stop.done()) {
+            self.stopped = true;
+            return lb;
+        }
+        let succ = ap.successors();
+        let cyc = cycles(&succ);
+        if cyc.len() == 1 {
+            self.best = lb;
+            self.best_succ = Some(succ);
+            return f64::INFINITY;
+        }
+        // The subtour with the fewest free (unfixed) arcs.
+        let sub = cyc.iter().min_by_key(|c| c.iter().filter(|&&a| !self.fixed[a]).count()).unwrap();
+        let free: Vec<usize> = sub.iter().copied().filter(|&a| !self.fixed[a]).collect();
+        let mark = self.undo.len();
+        let mut children: Vec<(f64, usize, Assignment)> = Vec::new();
+        for (r, &a) in free.iter().enumerate() {
+            // Child r: forbid free[r], fix free[..r] (already in this assignment).
+            let m = self.undo.len();
+            for &f in &free[..r] {
+                self.fix(f, succ[f]);
+            }
+            let b = succ[a];
+            self.set(a * self.n + b, f64::INFINITY);
+            let mut child = ap.clone();
+            if child.forbid(a, b, &self.w) {
+                let l = child.cost(&self.w);
+                if !self.prunes(l) {
+                    children.push((l, r, child));
+                }
+            }
+            self.rollback(m);
+            for &f in &free[..r] {
+                self.fixed[f] = false;
+            }
+        }
+        debug_assert_eq!(self.undo.len(), mark);
+        children.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut pending = f64::INFINITY;
+        for (l, r, child) in children {
+            if self.stopped {
+                pending = pending.min(l);
+                continue;
+            }
+            let m = self.undo.len();
+            for &f in &free[..r] {
+                self.fix(f, succ[f]);
+            }
+            let a = free[r];
+            self.set(a * self.n + succ[a], f64::INFINITY);
+            let left = self.explore(child, l);
+            pending = pending.min(left);
+            self.rollback(m);
+            for &f in &free[..r] {
+                self.fixed[f] = false;
+            }
+        }
+        pending
+    }
+}
+
+/// Solves exactly (or to the time limit) by branch and bound.
+pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResult> {
+    let t0 = Instant::now();
+    let n = m.n();
+    if n > MAX_N {
+        return Err(Error::Refused(format!("bnb handles at most {MAX_N} nodes, the instance has {n}")));
+    }
+    if n <= 3 {
+        return super::brute::solve(m, obj, opt);
+    }
+    // Upper bound from a short ILS run (bounded by kicks and by a tenth of the time limit).
+    let mut hopt = opt.clone();
+    hopt.iterations = Some(200 * n as u64);
+    hopt.runs = Some(1);
+    hopt.progress = false;
+    let share = opt.time_limit.map_or(2.0, |t| (0.1 * t).min(2.0));
+    hopt.stop = opt.stop.with_deadline(share);
+    let heur = local::solve(m, obj, Method::Ils, &hopt)?;
+    let (big_n, w) = tour_matrix(m, obj);
+    let integral = m.data().iter().all(|v| v.fract() == 0.0);
+    let root = Assignment::solve(big_n, &w).ok_or_else(|| Error::Refused("no assignment exists".into()))?;
+    let root_lb = root.cost(&w);
+    let mut bb = Bb {
+        n: big_n,
+        w,
+        undo: Vec::new(),
+        fixed: vec![false; big_n],
+        best: heur.cost,
+        best_succ: None,
+        integral,
+        nodes: 0,
+        opt,
+        stopped: false,
+    };
+    let left = bb.explore(root, root_lb);
+    let order = match bb.best_succ {
+        Some(succ) => {
+            // Walk the tour from the dummy (path) or node 0 (tour).
+            let start = if obj == Objective::Path { n } else { 0 };
+            let mut o = Vec::with_capacity(big_n);
+            let mut x = succ[start];
+            if obj == Objective::Tour {
+                o.push(0u32);
+            }
+            while x != start {
+                o.push(x as u32);
+                x = succ[x];
+            }
+            o
+        }
+        None => heur.path.clone(),
+    };
+    let cost = path::cost(m, obj, &order);
+    let lower = if left.is_finite() { left.min(cost) } else { cost };
+    let mut r = SearchResult::basic("bnb", m, obj, cost, order, t0.elapsed().as_secs_f64());
+    r.optimal = !bb.stopped;
+    r.lower_bound = Some(if bb.stopped { lower.max(root_lb) } else { cost });
+    r.interrupted = bb.stopped;
+    r.evaluations = bb.nodes * (big_n as u64) * (big_n as u64);
+    Ok(r)
+}

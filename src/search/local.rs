@@ -1,0 +1,382 @@
+//! The shared state of improvement methods and their driver.
+//!
+//! Search state ([`Tour`]) is kept apart from the immutable problem (an [`ArcCost`]). An open
+//! path is searched as a closed walk through a virtual zero-cost dummy node, so every move
+//! works for both objectives. Moves evaluate to a delta without changing anything; `apply`
+//! is separate, and debug builds check every applied delta against a full recompute.
+
+use super::{ils, nearest, or_opt, sample, two_opt, Method, Options, RunStats, SearchResult, Start};
+use crate::error::Result;
+use crate::matrix::CostMatrix;
+use crate::path::{self, Objective};
+use phasetsp_kernels::delta::{self, Prefix};
+use phasetsp_kernels::path_cost::{walk_cost, ArcCost, Dense, WithDummy};
+use rayon::prelude::*;
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// A move found by an evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Move {
+    /// Reverse `w[i..=j]`.
+    Reverse {
+        /// First position.
+        i: usize,
+        /// Last position.
+        j: usize,
+    },
+    /// Move `w[i..=j]` to after position `k`, reversed if `rev`.
+    Segment {
+        /// First position.
+        i: usize,
+        /// Last position.
+        j: usize,
+        /// Insert after this position.
+        k: usize,
+        /// Reverse the segment.
+        rev: bool,
+    },
+    /// Exchange `w[i+1..=j]` and `w[j+1..=k]`.
+    Swap {
+        /// Cut after i.
+        i: usize,
+        /// Cut after j.
+        j: usize,
+        /// Cut after k.
+        k: usize,
+    },
+}
+
+/// A closed walk `w` (`w[0] == w[len-1]` is the anchor: the dummy for open paths) with node
+/// positions and prefix sums.
+pub struct Tour<'a, C: ArcCost> {
+    /// The costs.
+    pub c: &'a C,
+    /// The walk, length N + 1.
+    pub w: Vec<u32>,
+    /// `pos[v]` = index of `v` in `w` (the anchor: 0).
+    pub pos: Vec<u32>,
+    /// Forward/backward prefix sums.
+    pub pre: Prefix,
+    /// Current cost.
+    pub cost: f64,
+    eps: f64,
+}
+
+impl<C: ArcCost> Clone for Tour<'_, C> {
+    fn clone(&self) -> Self {
+        Tour { c: self.c, w: self.w.clone(), pos: self.pos.clone(), pre: self.pre.clone(), cost: self.cost, eps: self.eps }
+    }
+    /// Reuses the buffers (ILS copies tours every kick).
+    fn clone_from(&mut self, o: &Self) {
+        self.w.clone_from(&o.w);
+        self.pos.clone_from(&o.pos);
+        self.pre.fwd.clone_from(&o.pre.fwd);
+        self.pre.bwd.clone_from(&o.pre.bwd);
+        self.cost = o.cost;
+    }
+}
+
+impl<'a, C: ArcCost> Tour<'a, C> {
+    /// A walk through `order` (a permutation of `0..N`), closed back to `order[0]`.
+    pub fn new(c: &'a C, order: &[u32], eps: f64) -> Self {
+        let mut w = order.to_vec();
+        w.push(order[0]);
+        let mut t = Tour { c, pos: vec![0; order.len()], w, pre: Prefix::default(), cost: 0.0, eps };
+        t.reindex(0, order.len() - 1);
+        t.pos[order[0] as usize] = 0;
+        t.cost = walk_cost(c, &t.w);
+        t
+    }
+    /// Improvement threshold (relative to the matrix scale).
+    #[inline(always)]
+    pub fn eps(&self) -> f64 {
+        self.eps
+    }
+    /// Refreshes positions of `w[lo..=hi]` and the prefix sums.
+    pub fn reindex(&mut self, lo: usize, hi: usize) {
+        for p in lo..=hi.min(self.w.len() - 2) {
+            self.pos[self.w[p] as usize] = p as u32;
+        }
+        self.pre.build(self.c, &self.w);
+    }
+    /// Delta of a move.
+    pub fn delta(&self, m: Move) -> f64 {
+        match m {
+            Move::Reverse { i, j } => delta::two_opt(self.c, &self.w, &self.pre, i, j),
+            Move::Segment { i, j, k, rev } => delta::or_opt(self.c, &self.w, &self.pre, i, j, k, rev),
+            Move::Swap { i, j, k } => delta::swap_segments(self.c, &self.w, i, j, k),
+        }
+    }
+    /// Applies a move whose delta is `d`; pushes the nodes it touched onto `touched`.
+    pub fn apply(&mut self, m: Move, d: f64, touched: &mut Vec<u32>) {
+        let ends = |w: &[u32], ps: &[usize]| ps.iter().map(|&p| w[p]).collect::<Vec<_>>();
+        let before = match m {
+            Move::Reverse { i, j } => ends(&self.w, &[i - 1, i, j, j + 1]),
+            Move::Segment { i, j, k, .. } => ends(&self.w, &[i - 1, i, j, j + 1, k, k + 1]),
+            Move::Swap { i, j, k } => ends(&self.w, &[i, i + 1, j, j + 1, k, k + 1]),
+        };
+        match m {
+            Move::Reverse { i, j } => two_opt::apply(self, i, j),
+            Move::Segment { i, j, k, rev } => or_opt::apply(self, i, j, k, rev),
+            Move::Swap { i, j, k } => {
+                self.w[i + 1..=k].rotate_left(j - i);
+                self.reindex(i + 1, k);
+            }
+        }
+        self.cost += d;
+        touched.extend(before);
+        debug_assert!(
+            (walk_cost(self.c, &self.w) - self.cost).abs() <= 1e-6 * self.cost.abs().max(1.0),
+            "applied delta disagrees with recompute"
+        );
+    }
+    /// The order with the anchor removed (open path) or rotated to start at the anchor (tour).
+    pub fn order(&self) -> Vec<u32> {
+        self.w[..self.w.len() - 1].to_vec()
+    }
+}
+
+/// Out- and in-neighbour lists (K cheapest successors / predecessors of every node).
+pub struct Neighbours {
+    /// `out[a]`: cheapest `a -> x`.
+    pub out: Vec<Vec<u32>>,
+    /// `ins[b]`: cheapest `x -> b`.
+    pub ins: Vec<Vec<u32>>,
+}
+
+impl Neighbours {
+    /// Builds K-lists (parallel over nodes).
+    pub fn new<C: ArcCost>(c: &C, k: usize) -> Neighbours {
+        let n = c.len();
+        let k = k.min(n.saturating_sub(1));
+        let pick = |key: &dyn Fn(usize) -> f64, me: usize| {
+            let mut idx: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
+            let cmp = |a: &u32, b: &u32| key(*a as usize).total_cmp(&key(*b as usize)).then(a.cmp(b));
+            if k < idx.len() {
+                idx.select_nth_unstable_by(k, cmp);
+                idx.truncate(k);
+            }
+            idx.sort_by(cmp);
+            idx
+        };
+        let out = (0..n).into_par_iter().map(|a| pick(&|x| c.c(a, x), a)).collect();
+        let ins = (0..n).into_par_iter().map(|b| pick(&|x| c.c(x, b), b)).collect();
+        Neighbours { out, ins }
+    }
+}
+
+/// Which moves a local search uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MoveSet {
+    /// Segment reversal.
+    pub two_opt: bool,
+    /// Segment insertion (1-3 points, either orientation).
+    pub or_opt: bool,
+    /// Orientation-preserving segment exchange (3-opt "or3opt").
+    pub swap: bool,
+}
+
+impl MoveSet {
+    /// Every move.
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true };
+}
+
+/// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
+/// in which node `a` ends one of the three cut arcs. The other cuts come from neighbour lists:
+/// each new arc (`w_i -> w_{j+1}`, `w_k -> w_{i+1}`, `w_j -> w_{k+1}`) must join near nodes.
+fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f64, Move)> {
+    let p = t.pos[a as usize] as usize;
+    let last = t.w.len() - 2;
+    if p > last {
+        return None;
+    }
+    let mut best: Option<(f64, Move)> = None;
+    let mut try_move = |i: usize, j: usize, k: usize| {
+        if i < j && j < k && k <= last {
+            let g = delta::swap_segments(t.c, &t.w, i, j, k);
+            if g < -t.eps() && best.is_none_or(|(x, _)| g < x) {
+                best = Some((g, Move::Swap { i, j, k }));
+            }
+        }
+    };
+    let pos = |v: u32| t.pos[v as usize] as usize;
+    // a = w_i: new arcs a -> w_{j+1} (out-list of a) and w_k -> w_{i+1} (in-list of w_{i+1}).
+    let i = p;
+    if i < last {
+        let b = t.w[i + 1];
+        for &e in &nb.out[a as usize] {
+            let pe = pos(e);
+            if pe < i + 2 {
+                continue;
+            }
+            for &f in &nb.ins[b as usize] {
+                try_move(i, pe - 1, pos(f));
+            }
+        }
+    }
+    // a = w_j: new arcs a -> w_{k+1} (out-list of a) and w_i -> w_{j+1} (in-list of w_{j+1}).
+    let j = p;
+    if j >= 1 && j < last {
+        let e = t.w[j + 1];
+        for &g in &nb.out[a as usize] {
+            let pg = pos(g);
+            if pg < j + 2 {
+                continue;
+            }
+            for &x in &nb.ins[e as usize] {
+                try_move(pos(x), j, pg - 1);
+            }
+        }
+    }
+    // a = w_k: new arcs a -> w_{i+1} (out-list of a) and w_j -> w_{k+1} (in-list of w_{k+1}).
+    let k = p;
+    if k >= 2 {
+        let g = t.w[k + 1];
+        for &b in &nb.out[a as usize] {
+            let pb = pos(b);
+            if pb == 0 || pb > k {
+                continue;
+            }
+            for &d in &nb.ins[g as usize] {
+                try_move(pb - 1, pos(d), k);
+            }
+        }
+    }
+    best
+}
+
+/// Local search from the nodes in `queue` (don't-look bits: a node is re-examined only after
+/// a move touched it). Returns the number of improving moves applied.
+pub fn descend<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet, queue: &mut VecDeque<u32>, queued: &mut [bool]) -> u64 {
+    let mut applied = 0;
+    let mut touched = Vec::with_capacity(8);
+    while let Some(a) = queue.pop_front() {
+        queued[a as usize] = false;
+        let mut best: Option<(f64, Move)> = None;
+        let mut consider = |cand: Option<(f64, Move)>| {
+            if let Some((g, m)) = cand {
+                if best.is_none_or(|(b, _)| g < b) {
+                    best = Some((g, m));
+                }
+            }
+        };
+        if moves.or_opt {
+            consider(or_opt::evaluate(t, a, &nb.ins, &nb.out));
+        }
+        if moves.two_opt {
+            consider(two_opt::evaluate(t, a, &nb.out[a as usize]));
+        }
+        if moves.swap {
+            consider(eval_swap(t, a, nb));
+        }
+        if let Some((g, m)) = best {
+            touched.clear();
+            t.apply(m, g, &mut touched);
+            touched.push(a);
+            for &x in &touched {
+                if !queued[x as usize] {
+                    queued[x as usize] = true;
+                    queue.push_back(x);
+                }
+            }
+            applied += 1;
+        }
+    }
+    applied
+}
+
+/// Full local search from scratch (every node queued).
+pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet) -> u64 {
+    let n = t.pos.len();
+    let mut queue: VecDeque<u32> = t.w[..n].iter().copied().collect();
+    let mut queued = vec![true; n];
+    descend(t, nb, moves, &mut queue, &mut queued)
+}
+
+/// Neighbour-list length for `n` nodes.
+pub fn neighbour_k(n: usize) -> usize {
+    if n <= 1000 {
+        10
+    } else {
+        8
+    }
+}
+
+/// Improvement threshold for a matrix: 1e-9 of its largest entry.
+pub fn eps_for(m: &CostMatrix) -> f64 {
+    1e-9 * m.data().iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(1e-300)
+}
+
+/// Runs 2-opt, Or-opt or ILS on `m` (for open paths through the dummy node).
+pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
+    match obj {
+        Objective::Path => solve_with(m, &WithDummy { c: m.data(), n: m.n() }, obj, method, opt),
+        Objective::Tour => solve_with(m, &Dense { c: m.data(), n: m.n() }, obj, method, opt),
+    }
+}
+
+fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize) -> Result<Vec<Vec<u32>>> {
+    Ok(match &opt.start {
+        Start::Given(p) => {
+            path::validate(p, m.n())?;
+            vec![p.clone(); runs]
+        }
+        Start::Random => (0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(),
+        Start::Nn => {
+            // The better of nearest neighbour and assignment patching.
+            let nn = nearest::best_start(m, obj, opt);
+            let best = match super::patching::patched_order(m, obj) {
+                Some(p) if path::cost(m, obj, &p) < path::cost(m, obj, &nn) => p,
+                _ => nn,
+            };
+            vec![best; runs]
+        }
+    })
+}
+
+fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
+    let t0 = Instant::now();
+    let n = m.n();
+    let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
+    let init = starts(m, obj, opt, runs)?;
+    let nb = Neighbours::new(c, neighbour_k(c.len()));
+    let eps = eps_for(m);
+    let moves = match method {
+        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
+        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false },
+        _ => MoveSet::ALL,
+    };
+    let pb = super::stop::progress(opt.progress && method == Method::Ils, runs as u64, "ils runs");
+    let results: Vec<(f64, Vec<u32>, u64, bool)> = init
+        .into_par_iter()
+        .enumerate()
+        .map(|(r, order)| {
+            // The walk: the dummy (node n) first for open paths; the tour as given otherwise.
+            let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
+            let mut t = Tour::new(c, &walk, eps);
+            let mut evals = local_search(&mut t, &nb, moves);
+            let mut stopped = false;
+            if method == Method::Ils {
+                let (e, s) = ils::iterate(&mut t, &nb, opt, r as u64);
+                evals += e;
+                stopped = s;
+            }
+            pb.inc(1);
+            let mut order = t.order();
+            if obj == Objective::Path {
+                order.remove(0);
+            }
+            (path::cost(m, obj, &order), order, evals, stopped)
+        })
+        .collect();
+    pb.finish_and_clear();
+    let costs: Vec<f64> = results.iter().map(|r| r.0).collect();
+    let best = results.iter().min_by(|a, b| a.0.total_cmp(&b.0)).expect("at least one run");
+    let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
+    res.runs = Some(RunStats::of(&costs));
+    res.run_costs = costs;
+    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64);
+    res.interrupted = opt.stop.interrupted();
+    Ok(res)
+}

@@ -1,0 +1,128 @@
+//! Multi-start nearest neighbour with random tie breaking, as in the published study.
+//!
+//! From the current point, `c_min` is the cheapest unvisited successor; the tie set is every
+//! unvisited `j` with `c_ij == c_min` or `|c_ij - c_min| < tol * c_min` (strict, tol = 2% by
+//! default), and the next point is drawn uniformly from it. Runs are parallel (rayon); run `r`
+//! draws from `task_rng(seed, r)`, so results do not depend on the thread count.
+
+use super::{task_rng, NnStarts, Options, RunStats, SearchResult, TieStats};
+use crate::error::{Error, Result};
+use crate::matrix::CostMatrix;
+use crate::path::{self, Objective};
+use crate::stats::distribution::summarize;
+use phasetsp_kernels::nearest::{argmin, ties};
+use rand::Rng;
+use rayon::prelude::*;
+use std::time::Instant;
+
+const SALT: u64 = 0x4E_4E00;
+
+/// One nearest-neighbour run from `start`. Adds each step's tie-set size to `hist`.
+pub fn run_from(m: &CostMatrix, start: u32, tol: f64, rng: &mut impl Rng, hist: &mut Vec<u64>) -> Vec<u32> {
+    let n = m.n();
+    let mut cand: Vec<u32> = (0..n as u32).filter(|&j| j != start).collect();
+    let mut order = Vec::with_capacity(n);
+    order.push(start);
+    let mut cur = start;
+    let mut tie = Vec::new();
+    while !cand.is_empty() {
+        let row = m.row(cur as usize);
+        let (cmin, at) = argmin(row, &cand);
+        let pick = if tol > 0.0 || cand.len() > 1 {
+            ties(row, &cand, cmin, tol, &mut tie);
+            let s = tie.len();
+            if hist.len() <= s {
+                hist.resize(s + 1, 0);
+            }
+            hist[s] += 1;
+            if s > 1 {
+                tie[rng.gen_range(0..s)] as usize
+            } else {
+                at
+            }
+        } else {
+            at
+        };
+        cur = cand.swap_remove(pick);
+        order.push(cur);
+    }
+    order
+}
+
+/// The start point of every run under the rule.
+pub fn start_points(n: usize, runs: usize, rule: NnStarts, seed: u64) -> Vec<u32> {
+    let random = |k: usize| {
+        let mut rng = task_rng(seed ^ SALT, u64::MAX);
+        (0..k).map(|_| rng.gen_range(0..n as u32)).collect::<Vec<_>>()
+    };
+    match rule {
+        NnStarts::All => (0..n as u32).collect(),
+        NnStarts::Random => random(runs),
+        NnStarts::Paper if runs > 2 * n => (0..n as u32).flat_map(|s| std::iter::repeat_n(s, runs / n)).collect(),
+        NnStarts::Paper => random(runs),
+    }
+}
+
+/// Runs of nearest neighbour: `(costs, best order, tie histogram)`.
+pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+    let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
+        .par_iter()
+        .enumerate()
+        .map(|(r, &s)| {
+            let mut rng = task_rng(seed ^ SALT, r as u64);
+            let mut hist = Vec::new();
+            let order = run_from(m, s, tol, &mut rng, &mut hist);
+            (path::cost(m, obj, &order), order, hist)
+        })
+        .collect();
+    let mut hist: Vec<u64> = Vec::new();
+    let mut best = 0;
+    for (r, (c, _, h)) in out.iter().enumerate() {
+        if *c < out[best].0 {
+            best = r;
+        }
+        if hist.len() < h.len() {
+            hist.resize(h.len(), 0);
+        }
+        for (a, b) in hist.iter_mut().zip(h) {
+            *a += b;
+        }
+    }
+    let costs = out.iter().map(|o| o.0).collect();
+    let order = out.into_iter().nth(best).map(|o| o.1).unwrap_or_default();
+    (costs, order, hist)
+}
+
+/// The best pure nearest-neighbour order (no tie randomisation) over all starts (or 64 spread
+/// starts on large instances): the default start of the improvement methods.
+pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options) -> Vec<u32> {
+    let n = m.n();
+    let starts: Vec<u32> = if n <= 2000 { (0..n as u32).collect() } else { (0..64).map(|i| (i * n / 64) as u32).collect() };
+    runs(m, obj, &starts, 0.0, opt.seed).1
+}
+
+/// Multi-start nearest neighbour with tie statistics.
+pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResult> {
+    let t0 = Instant::now();
+    let n = m.n();
+    let k = opt.runs.unwrap_or(10);
+    if k == 0 {
+        return Err(Error::invalid("runs", "must be >= 1"));
+    }
+    let starts = start_points(n, k, opt.nn_starts, opt.seed);
+    let (costs, order, hist) = runs(m, obj, &starts, opt.tie_tol, opt.seed);
+    let best = path::cost(m, obj, &order);
+    let mut r = SearchResult::basic("nn", m, obj, best, order, t0.elapsed().as_secs_f64());
+    let steps: u64 = hist.iter().sum();
+    r.ties = Some(TieStats {
+        max: hist.iter().rposition(|&c| c > 0).unwrap_or(1) as u32,
+        tied_steps: hist.iter().skip(2).sum(),
+        steps,
+        histogram: hist,
+    });
+    r.runs = Some(RunStats::of(&costs));
+    r.distribution = Some(summarize(&costs, opt.bins));
+    r.evaluations = (costs.len() as u64) * (n as u64) * (n as u64) / 2;
+    r.run_costs = costs;
+    Ok(r)
+}

@@ -1,0 +1,158 @@
+//! Streaming summary of a stream of costs: count, mean, sd, min, max, and a histogram over a
+//! fixed range (values outside are clamped into the end bins). Quantiles come from the
+//! histogram (accurate to a bin width) or exactly from kept samples.
+//!
+//! ```
+//! use phasetsp::stats::Distribution;
+//! let mut d = Distribution::new(0.0, 10.0, 10);
+//! for v in [1.0, 2.0, 3.0] { d.push(v); }
+//! let s = d.summary();
+//! assert_eq!(s.count, 3);
+//! assert!((s.mean - 2.0).abs() < 1e-12);
+//! ```
+
+/// Accumulator. Sums are kept relative to `shift` (the range's midpoint) to limit cancellation.
+#[derive(Clone, Debug)]
+pub struct Distribution {
+    count: u64,
+    shift: f64,
+    sum: f64,
+    sumsq: f64,
+    min: f64,
+    max: f64,
+    lo: f64,
+    hi: f64,
+    bins: Vec<u64>,
+}
+
+/// A finished summary (JSON: `count`, `mean`, `sd`, `min`, `max`, `histogram`, `quantiles`).
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+pub struct Summary {
+    /// Number of values.
+    pub count: u64,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (n - 1).
+    pub sd: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Histogram over `[lo, hi]`.
+    pub histogram: Histogram,
+    /// Quantiles at 0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99 (from the histogram).
+    pub quantiles: Vec<(f64, f64)>,
+}
+
+/// Equal-width bins over `[lo, hi]`.
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+pub struct Histogram {
+    /// Left edge of the first bin.
+    pub lo: f64,
+    /// Right edge of the last bin.
+    pub hi: f64,
+    /// Counts.
+    pub counts: Vec<u64>,
+}
+
+impl Distribution {
+    /// An empty accumulator with `bins` bins over `[lo, hi]`.
+    pub fn new(lo: f64, hi: f64, bins: usize) -> Distribution {
+        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
+        Distribution {
+            count: 0,
+            shift: 0.5 * (lo + hi),
+            sum: 0.0,
+            sumsq: 0.0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+            lo,
+            hi,
+            bins: vec![0; bins.max(1)],
+        }
+    }
+
+    /// Adds one value.
+    #[inline]
+    pub fn push(&mut self, v: f64) {
+        self.count += 1;
+        let d = v - self.shift;
+        self.sum += d;
+        self.sumsq += d * d;
+        self.min = self.min.min(v);
+        self.max = self.max.max(v);
+        let nb = self.bins.len();
+        let f = (v - self.lo) / (self.hi - self.lo) * nb as f64;
+        let b = if f <= 0.0 { 0 } else { (f as usize).min(nb - 1) };
+        self.bins[b] += 1;
+    }
+
+    /// Merges another accumulator with the same range and bins.
+    pub fn merge(&mut self, o: &Distribution) {
+        debug_assert_eq!(self.bins.len(), o.bins.len());
+        let delta = o.shift - self.shift;
+        // Re-express o's sums around self.shift.
+        self.sumsq += o.sumsq + 2.0 * delta * o.sum + delta * delta * o.count as f64;
+        self.sum += o.sum + delta * o.count as f64;
+        self.count += o.count;
+        self.min = self.min.min(o.min);
+        self.max = self.max.max(o.max);
+        for (a, b) in self.bins.iter_mut().zip(&o.bins) {
+            *a += b;
+        }
+    }
+
+    /// Number of values so far.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// The summary.
+    pub fn summary(&self) -> Summary {
+        let n = self.count as f64;
+        let mean_d = if self.count > 0 { self.sum / n } else { 0.0 };
+        let var = if self.count > 1 { ((self.sumsq - n * mean_d * mean_d) / (n - 1.0)).max(0.0) } else { 0.0 };
+        let qs = [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99];
+        let quantiles = qs.iter().map(|&q| (q, self.quantile(q))).collect();
+        Summary {
+            count: self.count,
+            mean: if self.count > 0 { self.shift + mean_d } else { f64::NAN },
+            sd: var.sqrt(),
+            min: self.min,
+            max: self.max,
+            histogram: Histogram { lo: self.lo, hi: self.hi, counts: self.bins.clone() },
+            quantiles,
+        }
+    }
+
+    /// Quantile from the histogram (linear within the bin), clamped to [min, max].
+    pub fn quantile(&self, q: f64) -> f64 {
+        if self.count == 0 {
+            return f64::NAN;
+        }
+        let target = q * self.count as f64;
+        let w = (self.hi - self.lo) / self.bins.len() as f64;
+        let mut acc = 0.0;
+        for (b, &c) in self.bins.iter().enumerate() {
+            let next = acc + c as f64;
+            if next >= target && c > 0 {
+                let frac = (target - acc) / c as f64;
+                return (self.lo + w * (b as f64 + frac)).clamp(self.min, self.max);
+            }
+            acc = next;
+        }
+        self.max
+    }
+}
+
+/// Summary of a slice, with `bins` bins over its own range.
+pub fn summarize(values: &[f64], bins: usize) -> Summary {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = if values.is_empty() { (0.0, 1.0) } else { (lo, hi) };
+    let mut d = Distribution::new(lo, hi, bins);
+    for &v in values {
+        d.push(v);
+    }
+    d.summary()
+}
