@@ -55,11 +55,17 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     /// Shorthand for [`Error::Invalid`].
     pub fn invalid(param: &'static str, msg: impl Into<String>) -> Self {
-        Error::Invalid { param, msg: msg.into() }
+        Error::Invalid {
+            param,
+            msg: msg.into(),
+        }
     }
     /// Shorthand for [`Error::Io`].
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io {
+            path: path.into(),
+            source,
+        }
     }
 }
 

@@ -17,6 +17,8 @@
 //! assert!(r.optimal);
 //! ```
 #![deny(missing_docs)]
+// Index loops over several parallel arrays read better than zipped iterators in numeric code.
+#![allow(clippy::needless_range_loop)]
 
 pub mod bound;
 pub mod cli;

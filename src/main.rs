@@ -12,7 +12,11 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "phasetsp", version, about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search")]
+#[command(
+    name = "phasetsp",
+    version,
+    about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -91,7 +95,7 @@ struct SearchArgs {
     #[arg(long, value_enum)]
     objective: Option<Objective>,
     /// Wall-clock limit in seconds.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     time_limit: Option<f64>,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -149,11 +153,25 @@ fn with_instance(mut v: serde_json::Value, inst: &Instance) -> serde_json::Value
 fn run(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Grid { inst, out } => {
-            let (name, pts) = inst.points()?.context("grid needs --dim/--n or --points, not a matrix source")?;
+            let (name, pts) = inst
+                .points()?
+                .context("grid needs --dim/--n or --points, not a matrix source")?;
             points_csv::write(&pts, &out)?;
-            eprintln!("{name}: {} points, instance {} -> {}", pts.len(), pts.id(), out.display());
+            eprintln!(
+                "{name}: {} points, instance {} -> {}",
+                pts.len(),
+                pts.id(),
+                out.display()
+            );
         }
-        Cmd::Matrix { inst, out, tsplib_out, scale, stats: want, json } => {
+        Cmd::Matrix {
+            inst,
+            out,
+            tsplib_out,
+            scale,
+            stats: want,
+            json,
+        } => {
             let i = inst.resolve()?;
             if let Some(o) = &out {
                 file::save(&i.matrix, o)?;
@@ -168,31 +186,55 @@ fn run(cli: Cli) -> Result<()> {
                 } else {
                     println!("{} (instance {}): n = {}", i.name, i.id, s.n);
                     println!("  mean {:.7}  min {:.7}  max {:.7}", s.mean, s.min, s.max);
-                    println!("  asymmetric pairs {} (mean |c_ij - c_ji| {:.6})", s.asymmetric_pairs, s.mean_asymmetry);
+                    println!(
+                        "  asymmetric pairs {} (mean |c_ij - c_ji| {:.6})",
+                        s.asymmetric_pairs, s.mean_asymmetry
+                    );
                     println!(
                         "  triangle violations {} of {} triples ({})",
                         s.triangle_violations,
                         s.triangle_checked,
-                        if s.triangle_exhaustive { "all" } else { "sampled" }
+                        if s.triangle_exhaustive {
+                            "all"
+                        } else {
+                            "sampled"
+                        }
                     );
                     println!("  distinct values {}", s.distinct_values);
                 }
             } else if out.is_none() && tsplib_out.is_none() {
-                println!("{}: n = {} (instance {}); use --stats, --out or --tsplib-out", i.name, i.matrix.n(), i.id);
+                println!(
+                    "{}: n = {} (instance {}); use --stats, --out or --tsplib-out",
+                    i.name,
+                    i.matrix.n(),
+                    i.id
+                );
             }
         }
-        Cmd::Eval { inst, path: p, objective, json } => {
+        Cmd::Eval {
+            inst,
+            path: p,
+            objective,
+            json,
+        } => {
             let i = inst.resolve()?;
             let order = path::parse_list(&p)?;
             let obj = objective.unwrap_or(i.default_objective);
             let c = path::checked_cost(&i.matrix, obj, &order)?;
             if json {
-                print_json(&with_instance(serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }), &i))?;
+                print_json(&with_instance(
+                    serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }),
+                    &i,
+                ))?;
             } else {
                 println!("{c}");
             }
         }
-        Cmd::Solve { inst, search: s, method } => {
+        Cmd::Solve {
+            inst,
+            search: s,
+            method,
+        } => {
             let i = inst.resolve()?;
             let obj = s.objective.unwrap_or(i.default_objective);
             let opt = options(&s, inst.seed)?;
@@ -203,25 +245,63 @@ fn run(cli: Cli) -> Result<()> {
                 v["threads"] = rayon::current_num_threads().into();
                 print_json(&v)?;
             } else {
-                println!("{} on {} (instance {}), {} objective", r.method, i.name, i.id, obj.name());
-                println!("  cost {}{}", r.cost, if r.optimal { " (optimal)" } else { "" });
+                println!(
+                    "{} on {} (instance {}), {} objective",
+                    r.method,
+                    i.name,
+                    i.id,
+                    obj.name()
+                );
+                println!(
+                    "  cost {}{}",
+                    r.cost,
+                    if r.optimal { " (optimal)" } else { "" }
+                );
                 if let Some(lb) = r.lower_bound {
-                    println!("  lower bound {lb}  gap {:.4}%", 100.0 * (r.cost - lb) / lb.abs().max(1e-300));
+                    println!(
+                        "  lower bound {lb}  gap {:.4}%",
+                        100.0 * (r.cost - lb) / lb.abs().max(1e-300)
+                    );
                 }
                 if let Some(rs) = &r.runs {
-                    println!("  runs {}: mean {:.4} sd {:.4} min {:.4} max {:.4}", rs.count, rs.mean, rs.sd, rs.min, rs.max);
+                    println!(
+                        "  runs {}: mean {:.4} sd {:.4} min {:.4} max {:.4}",
+                        rs.count, rs.mean, rs.sd, rs.min, rs.max
+                    );
                 }
                 if let Some(t) = &r.ties {
-                    println!("  ties: largest {} ({} of {} steps tied)", t.max, t.tied_steps, t.steps);
+                    println!(
+                        "  ties: largest {} ({} of {} steps tied)",
+                        t.max, t.tied_steps, t.steps
+                    );
                 }
                 if let Some(c) = r.optimal_count {
                     println!("  optimal orders: {c}");
                 }
-                println!("  path {}", r.path.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
-                println!("  {:.3} s{}", r.seconds, if r.interrupted { " (stopped early)" } else { "" });
+                println!(
+                    "  path {}",
+                    r.path
+                        .iter()
+                        .map(|x| x.to_string())
+                        .collect::<Vec<_>>()
+                        .join(",")
+                );
+                println!(
+                    "  {:.3} s{}",
+                    r.seconds,
+                    if r.interrupted {
+                        " (stopped early)"
+                    } else {
+                        ""
+                    }
+                );
             }
         }
-        Cmd::Bound { inst, objective, json } => {
+        Cmd::Bound {
+            inst,
+            objective,
+            json,
+        } => {
             let i = inst.resolve()?;
             let obj = objective.unwrap_or(i.default_objective);
             let b = phasetsp::bound::bounds(&i.matrix, obj)?;
@@ -243,13 +323,17 @@ fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
         if t == 0 {
             bail!("invalid threads: must be >= 1");
         }
-        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("setting up threads")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("setting up threads")?;
     }
     let start = match s.start.as_str() {
         "nn" => Start::Nn,
         "random" => Start::Random,
         f => {
-            let text = std::fs::read_to_string(f).with_context(|| format!("--start {f}: not nn, random or a readable file"))?;
+            let text = std::fs::read_to_string(f)
+                .with_context(|| format!("--start {f}: not nn, random or a readable file"))?;
             Start::Given(path::parse_list(&text)?)
         }
     };

@@ -41,7 +41,12 @@ impl Prefix {
 /// Reversing `w[i..=j]` (`1 <= i < j <= len-2`).
 #[inline(always)]
 pub fn two_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize) -> f64 {
-    let (a, b, d, e) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
+    let (a, b, d, e) = (
+        w[i - 1] as usize,
+        w[i] as usize,
+        w[j] as usize,
+        w[j + 1] as usize,
+    );
     c.c(a, d) + c.c(b, e) - c.c(a, b) - c.c(d, e) + pre.reversal_gain(i, j)
 }
 
@@ -57,7 +62,12 @@ pub fn or_opt<C: ArcCost>(
     k: usize,
     rev: bool,
 ) -> f64 {
-    let (p, s0, s1, q) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
+    let (p, s0, s1, q) = (
+        w[i - 1] as usize,
+        w[i] as usize,
+        w[j] as usize,
+        w[j + 1] as usize,
+    );
     let (x, y) = (w[k] as usize, w[k + 1] as usize);
     let removed = c.c(p, s0) + c.c(s1, q) + c.c(x, y);
     let (head, tail, inner) = if rev {
@@ -78,13 +88,33 @@ pub fn swap_segments<C: ArcCost>(c: &C, w: &[u32], i: usize, j: usize, k: usize)
     c.c(a, e) + c.c(f, b) + c.c(d, g) - c.c(a, b) - c.c(d, e) - c.c(f, g)
 }
 
+/// Exchanging the points at positions `p < q` (`1 <= p`, `q <= len-2`).
+#[inline(always)]
+pub fn exchange<C: ArcCost>(c: &C, w: &[u32], p: usize, q: usize) -> f64 {
+    let at = |i: usize| w[i] as usize;
+    let (a, x, b) = (at(p - 1), at(p), at(p + 1));
+    let (d, y, e) = (at(q - 1), at(q), at(q + 1));
+    if q == p + 1 {
+        // a x y e -> a y x e
+        c.c(a, y) + c.c(y, x) + c.c(x, e) - c.c(a, x) - c.c(x, y) - c.c(y, e)
+    } else {
+        c.c(a, y) + c.c(y, b) + c.c(d, x) + c.c(x, e)
+            - c.c(a, x)
+            - c.c(x, b)
+            - c.c(d, y)
+            - c.c(y, e)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::path_cost::{walk_cost, Dense};
 
     fn inst(n: usize) -> Vec<f64> {
-        (0..n * n).map(|k| ((k * 2654435761usize) % 1000) as f64 / 10.0).collect()
+        (0..n * n)
+            .map(|k| ((k * 2654435761usize) % 1000) as f64 / 10.0)
+            .collect()
     }
 
     #[test]
@@ -102,6 +132,10 @@ mod tests {
                 let mut v = w.clone();
                 v[i..=j].reverse();
                 let d = two_opt(&c, &w, &pre, i, j);
+                assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9);
+                let mut v = w.clone();
+                v.swap(i, j);
+                let d = exchange(&c, &w, i, j);
                 assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9);
             }
         }

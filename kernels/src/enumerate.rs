@@ -76,7 +76,11 @@ mod tests {
             seen.clear();
             let mut perm: Vec<u32> = (0..n as u32).collect();
             enumerate(&c, n, &mut perm, 1, 0.0, close, &mut |s, p| {
-                let want = if close { tour_cost(&c, n, p) } else { path_cost(&c, n, p) };
+                let want = if close {
+                    tour_cost(&c, n, p)
+                } else {
+                    path_cost(&c, n, p)
+                };
                 assert!((s - want).abs() < 1e-9);
                 assert!(seen.insert(p.to_vec()));
             });

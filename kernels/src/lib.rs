@@ -17,6 +17,8 @@
 //! assert!((t - 0.0969).abs() < 1e-4);
 //! ```
 #![deny(missing_docs)]
+// Index loops over several parallel arrays read better than zipped iterators in numeric code.
+#![allow(clippy::needless_range_loop)]
 
 pub mod delta;
 pub mod enumerate;

@@ -83,7 +83,9 @@ pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
 /// Cost of a closed walk `w` (with `w[0] == w[len-1]`, or any sequence) under an [`ArcCost`].
 #[inline]
 pub fn walk_cost<C: ArcCost>(c: &C, w: &[u32]) -> f64 {
-    w.windows(2).map(|p| c.c(p[0] as usize, p[1] as usize)).sum()
+    w.windows(2)
+        .map(|p| c.c(p[0] as usize, p[1] as usize))
+        .sum()
 }
 
 #[cfg(test)]

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 /// Subgradient iterations at most.
 pub const MAX_ITER: usize = 400;
-/// Time budget of the ascent.
+/// Default time budget of the ascent.
 pub const BUDGET: Duration = Duration::from_secs(10);
 
 /// Minimum spanning arborescence rooted at `root` of the dense `n x n` matrix `c`
@@ -65,7 +65,10 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
     if ncomp == 0 {
         let mut parent = inn;
         parent[root] = root;
-        let cost = (0..n).filter(|&v| v != root).map(|v| c[parent[v] * n + v]).sum();
+        let cost = (0..n)
+            .filter(|&v| v != root)
+            .map(|v| c[parent[v] * n + v])
+            .sum();
         return Some((cost, parent));
     }
     for v in 0..n {
@@ -84,7 +87,11 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
             if a == b || v == root || !c[u * n + v].is_finite() {
                 continue;
             }
-            let w = if in_cycle[v] { c[u * n + v] - c[inn[v] * n + v] } else { c[u * n + v] };
+            let w = if in_cycle[v] {
+                c[u * n + v] - c[inn[v] * n + v]
+            } else {
+                c[u * n + v]
+            };
             if w < cc[a * m + b] {
                 cc[a * m + b] = w;
                 arg[a * m + b] = (u, v);
@@ -101,13 +108,22 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
         let (u, v) = arg[sub[b] * m + b];
         parent[v] = u;
     }
-    let cost = (0..n).filter(|&v| v != root).map(|v| c[parent[v] * n + v]).sum();
+    let cost = (0..n)
+        .filter(|&v| v != root)
+        .map(|v| c[parent[v] * n + v])
+        .sum();
     Some((cost, parent))
 }
 
 /// Best Lagrangian bound found by subgradient ascent on the tour matrix `w` (`n x n`,
 /// diagonal `+inf`), started from the assignment solution's duals-free point `pi = 0`.
-pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant) -> f64 {
+pub fn lagrangian_bound(
+    n: usize,
+    w: &[f64],
+    ap: &Assignment,
+    t0: Instant,
+    budget: Duration,
+) -> f64 {
     if n < 2 {
         return 0.0;
     }
@@ -121,7 +137,7 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant) -> f6
     let mut lambda = 2.0;
     let mut stale = 0;
     for _ in 0..MAX_ITER {
-        if t0.elapsed() > BUDGET {
+        if t0.elapsed() > budget {
             break;
         }
         for i in 0..n {
@@ -129,7 +145,9 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant) -> f6
                 c[i * n + j] = w[i * n + j] + pi[i];
             }
         }
-        let Some((arb, parent)) = min_arborescence(n, root, &c) else { break };
+        let Some((arb, parent)) = min_arborescence(n, root, &c) else {
+            break;
+        };
         // Cheapest arc into the root.
         let (mut into, mut from) = (f64::INFINITY, 0);
         for u in 1..n {
@@ -235,8 +253,14 @@ mod tests {
             for _ in 0..40 {
                 let c: Vec<f64> = (0..n * n)
                     .map(|k| {
-                        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                        if k % (n + 1) == 0 { f64::INFINITY } else { ((s >> 33) % 20) as f64 }
+                        s = s
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        if k % (n + 1) == 0 {
+                            f64::INFINITY
+                        } else {
+                            ((s >> 33) % 20) as f64
+                        }
                     })
                     .collect();
                 let (v, parent) = min_arborescence(n, 0, &c).unwrap();

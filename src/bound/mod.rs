@@ -44,6 +44,10 @@ pub fn bounds(m: &CostMatrix, obj: Objective) -> crate::Result<Bounds> {
     let ap = assignment::Assignment::solve(n, &w)
         .ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);
-    let lagrangian = arborescence::lagrangian_bound(n, &w, &ap, t0);
-    Ok(Bounds { assignment, lagrangian, seconds: t0.elapsed().as_secs_f64() })
+    let lagrangian = arborescence::lagrangian_bound(n, &w, &ap, t0, arborescence::BUDGET);
+    Ok(Bounds {
+        assignment,
+        lagrangian,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
 }

@@ -44,7 +44,7 @@ pub struct InstanceArgs {
     #[arg(long, value_enum, default_value_t = Model::Exact)]
     pub model: Model,
     /// Acceleration limit a_max (> 0).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub amax: f64,
     /// Memory cap for matrices and tables, in MiB (default: what the system has available).
     #[arg(long)]
@@ -52,9 +52,17 @@ pub struct InstanceArgs {
 }
 
 fn parse_range(s: &str) -> std::result::Result<(f64, f64), String> {
-    let (a, b) = s.split_once(':').ok_or_else(|| format!("{s:?}: expected LO:HI"))?;
-    let lo: f64 = a.trim().parse().map_err(|_| format!("{a:?} is not a number"))?;
-    let hi: f64 = b.trim().parse().map_err(|_| format!("{b:?} is not a number"))?;
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?}: expected LO:HI"))?;
+    let lo: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("{a:?} is not a number"))?;
+    let hi: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("{b:?} is not a number"))?;
     Ok((lo, hi))
 }
 
@@ -109,20 +117,47 @@ impl InstanceArgs {
         if let Some(t) = &self.tsplib {
             let tl = tsplib::read(t)?;
             let id = tl.matrix.meta.instance_id.clone();
-            return Ok(Instance { name: tl.name, id, points: None, matrix: tl.matrix, default_objective: Objective::Tour, spec: None });
+            return Ok(Instance {
+                name: tl.name,
+                id,
+                points: None,
+                matrix: tl.matrix,
+                default_objective: Objective::Tour,
+                spec: None,
+            });
         }
         if let Some(f) = &self.matrix {
             let m = file::load(f)?;
             let id = m.meta.instance_id.clone();
             let spec = match (m.meta.model, m.meta.cost) {
-                (Some(model), Some(cost)) => Some(CostSpec { model, cost, amax: m.meta.amax }),
+                (Some(model), Some(cost)) => Some(CostSpec {
+                    model,
+                    cost,
+                    amax: m.meta.amax,
+                }),
                 _ => None,
             };
-            return Ok(Instance { name: format!("matrix {}", f.display()), id, points: None, matrix: m, default_objective: Objective::Path, spec });
+            return Ok(Instance {
+                name: format!("matrix {}", f.display()),
+                id,
+                points: None,
+                matrix: m,
+                default_objective: Objective::Path,
+                spec,
+            });
         }
         let spec = self.spec()?;
-        let (name, pts) = self.points()?.ok_or_else(|| Error::invalid("instance", "no instance given"))?;
+        let (name, pts) = self
+            .points()?
+            .ok_or_else(|| Error::invalid("instance", "no instance given"))?;
         let matrix = build::build(&pts, &spec, self.limit())?;
-        Ok(Instance { name: format!("{name} {}", spec.label()), id: pts.id(), points: Some(pts), matrix, default_objective: Objective::Path, spec: Some(spec) })
+        Ok(Instance {
+            name: format!("{name} {}", spec.label()),
+            id: pts.id(),
+            points: Some(pts),
+            matrix,
+            default_objective: Objective::Path,
+            spec: Some(spec),
+        })
     }
 }

@@ -1,1 +1,3 @@
-//! report
+//! Reports: figures drawn by the program itself (plotters, SVG) and markdown tables.
+
+pub mod plot;

@@ -1,26 +1,34 @@
-//! Iterated local search: kick a local optimum with a random local segment exchange (a double
-//! bridge that keeps orientation, so it is exact for asymmetric costs), repair it with the
-//! full local search started only from the touched nodes, and keep the result when it is no
-//! worse (equal-cost moves let the walk drift across the large plateaus of tied costs).
+//! Iterated local search: kick a local optimum by shuffling a short run of consecutive points,
+//! repair it with the full local search started only from the touched nodes, and keep the result when it is no
+//! worse (equal-cost moves let the walk drift across the large plateaus of tied costs); after a
+//! long stall without a new best, the kicked tour is kept even if worse.
 //!
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
-use super::local::{descend, MoveSet, Move, Neighbours, Tour};
+use super::local::{descend, MoveSet, Neighbours, Tour};
 use super::{task_rng, Options};
 use phasetsp_kernels::path_cost::ArcCost;
+use rand::seq::SliceRandom;
 use rand::Rng;
 use std::collections::VecDeque;
 
 /// Separates this method's random streams from other methods' under one seed.
 const SALT: u64 = 0x11_5EED;
-/// Longest segment a kick moves.
+/// Longest run of points a kick shuffles.
 pub const KICK_SEGMENT: usize = 10;
+/// Kicks without a new best, per node, after which a worse tour is accepted.
+pub const STALL_PER_NODE: u64 = 20;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
 /// Improves `t` in place; returns (local-search moves applied, stopped by the clock/interrupt).
-pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, run: u64) -> (u64, bool) {
+pub fn iterate<C: ArcCost>(
+    t: &mut Tour<'_, C>,
+    nb: &Neighbours,
+    opt: &Options,
+    run: u64,
+) -> (u64, bool) {
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
@@ -37,42 +45,61 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
     let mut best = t.clone();
     let mut queue = VecDeque::new();
     let mut queued = vec![false; n];
-    let mut touched = Vec::with_capacity(16);
-    let seg = std::env::var("KSEG").ok().and_then(|v| v.parse().ok()).unwrap_or(KICK_SEGMENT).min(last / 3).max(1);
+    let seg = KICK_SEGMENT.min(last);
     let mut moves = 0;
     let mut it = 0;
+    let mut stall = 0u64;
+    let stall_limit = STALL_PER_NODE * n as u64;
     while it < max_iter {
         if stop.done() {
             break;
         }
         it += 1;
-        let l1 = rng.gen_range(1..=seg);
-        let l2 = rng.gen_range(1..=seg);
-        if l1 + l2 > last {
-            continue;
-        }
-        let i = rng.gen_range(0..=last - l1 - l2);
-        let (j, k) = (i + l1, i + l1 + l2);
-        let kick = Move::Swap { i, j, k };
-        let d = t.delta(kick);
-        touched.clear();
-        t.apply(kick, d, &mut touched);
-        for &x in &touched {
+        // Kick: shuffle a short run of consecutive points. A segment exchange (double bridge)
+        // would be undone at once by the local search, which contains that very move.
+        // After a long stall the run is longer (up to three times), and the result is kept.
+        let reach = if stall >= stall_limit {
+            3 * seg.max(3)
+        } else {
+            seg.max(3)
+        };
+        let len = rng.gen_range(3..=reach).min(last);
+        let i = rng.gen_range(1..=last + 1 - len);
+        let before: f64 = (i - 1..i + len)
+            .map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize))
+            .sum();
+        t.w[i..i + len].shuffle(&mut rng);
+        let after: f64 = (i - 1..i + len)
+            .map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize))
+            .sum();
+        t.cost += after - before;
+        t.reindex(i, i + len - 1);
+        for p in i - 1..=i + len {
+            let x = t.w[p];
             if !queued[x as usize] {
                 queued[x as usize] = true;
                 queue.push_back(x);
             }
         }
         moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued);
-        if t.cost <= cur.cost + t.eps() {
+        stall += 1;
+        if t.cost <= cur.cost + t.eps() || stall > stall_limit {
+            // After a long stall the kicked tour is accepted anyway: a step out of the basin.
+            if stall > stall_limit {
+                stall = 0;
+            }
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
+                stall = 0;
             }
         } else {
             t.clone_from(&cur);
         }
     }
     t.clone_from(&best);
-    (moves + it, it < max_iter && opt.iterations.is_some() || stop.done())
+    (
+        moves + it,
+        it < max_iter && opt.iterations.is_some() || stop.done(),
+    )
 }

@@ -18,7 +18,13 @@ use std::time::Instant;
 const SALT: u64 = 0x4E_4E00;
 
 /// One nearest-neighbour run from `start`. Adds each step's tie-set size to `hist`.
-pub fn run_from(m: &CostMatrix, start: u32, tol: f64, rng: &mut impl Rng, hist: &mut Vec<u64>) -> Vec<u32> {
+pub fn run_from(
+    m: &CostMatrix,
+    start: u32,
+    tol: f64,
+    rng: &mut impl Rng,
+    hist: &mut Vec<u64>,
+) -> Vec<u32> {
     let n = m.n();
     let mut cand: Vec<u32> = (0..n as u32).filter(|&j| j != start).collect();
     let mut order = Vec::with_capacity(n);
@@ -53,18 +59,28 @@ pub fn run_from(m: &CostMatrix, start: u32, tol: f64, rng: &mut impl Rng, hist: 
 pub fn start_points(n: usize, runs: usize, rule: NnStarts, seed: u64) -> Vec<u32> {
     let random = |k: usize| {
         let mut rng = task_rng(seed ^ SALT, u64::MAX);
-        (0..k).map(|_| rng.gen_range(0..n as u32)).collect::<Vec<_>>()
+        (0..k)
+            .map(|_| rng.gen_range(0..n as u32))
+            .collect::<Vec<_>>()
     };
     match rule {
         NnStarts::All => (0..n as u32).collect(),
         NnStarts::Random => random(runs),
-        NnStarts::Paper if runs > 2 * n => (0..n as u32).flat_map(|s| std::iter::repeat_n(s, runs / n)).collect(),
+        NnStarts::Paper if runs > 2 * n => (0..n as u32)
+            .flat_map(|s| std::iter::repeat_n(s, runs / n))
+            .collect(),
         NnStarts::Paper => random(runs),
     }
 }
 
 /// Runs of nearest neighbour: `(costs, best order, tie histogram)`.
-pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+pub fn runs(
+    m: &CostMatrix,
+    obj: Objective,
+    starts: &[u32],
+    tol: f64,
+    seed: u64,
+) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
     let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
         .par_iter()
         .enumerate()
@@ -93,11 +109,56 @@ pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64)
     (costs, order, hist)
 }
 
+/// Runs in batches until the deadline (equal-time comparisons): random starts, run `r` still
+/// drawing from `task_rng(seed, r)`; at least one batch completes.
+fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+    let n = m.n();
+    let batch = 4 * rayon::current_num_threads();
+    let mut rng = task_rng(opt.seed ^ SALT, u64::MAX);
+    let (mut costs, mut best, mut hist): (Vec<f64>, Vec<u32>, Vec<u64>) =
+        (Vec::new(), Vec::new(), Vec::new());
+    let mut best_cost = f64::INFINITY;
+    loop {
+        let starts: Vec<u32> = (0..batch).map(|_| rng.gen_range(0..n as u32)).collect();
+        let first = costs.len() as u64;
+        let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
+            .par_iter()
+            .enumerate()
+            .map(|(r, &s)| {
+                let mut rr = task_rng(opt.seed ^ SALT, first + r as u64);
+                let mut h = Vec::new();
+                let o = run_from(m, s, opt.tie_tol, &mut rr, &mut h);
+                (path::cost(m, obj, &o), o, h)
+            })
+            .collect();
+        for (c, o, h) in out {
+            if c < best_cost {
+                best_cost = c;
+                best = o;
+            }
+            if hist.len() < h.len() {
+                hist.resize(h.len(), 0);
+            }
+            for (a, b) in hist.iter_mut().zip(&h) {
+                *a += b;
+            }
+            costs.push(c);
+        }
+        if opt.stop.done() {
+            return (costs, best, hist);
+        }
+    }
+}
+
 /// The best pure nearest-neighbour order (no tie randomisation) over all starts (or 64 spread
 /// starts on large instances): the default start of the improvement methods.
 pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options) -> Vec<u32> {
     let n = m.n();
-    let starts: Vec<u32> = if n <= 2000 { (0..n as u32).collect() } else { (0..64).map(|i| (i * n / 64) as u32).collect() };
+    let starts: Vec<u32> = if n <= 2000 {
+        (0..n as u32).collect()
+    } else {
+        (0..64).map(|i| (i * n / 64) as u32).collect()
+    };
     runs(m, obj, &starts, 0.0, opt.seed).1
 }
 
@@ -105,12 +166,14 @@ pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options) -> Vec<u32> {
 pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResult> {
     let t0 = Instant::now();
     let n = m.n();
-    let k = opt.runs.unwrap_or(10);
-    if k == 0 {
-        return Err(Error::invalid("runs", "must be >= 1"));
-    }
-    let starts = start_points(n, k, opt.nn_starts, opt.seed);
-    let (costs, order, hist) = runs(m, obj, &starts, opt.tie_tol, opt.seed);
+    let (costs, order, hist) = match (opt.runs, opt.stop.deadline()) {
+        (Some(0), _) => return Err(Error::invalid("runs", "must be >= 1")),
+        (None, Some(_)) => until_deadline(m, obj, opt),
+        (k, _) => {
+            let starts = start_points(n, k.unwrap_or(10), opt.nn_starts, opt.seed);
+            runs(m, obj, &starts, opt.tie_tol, opt.seed)
+        }
+    };
     let best = path::cost(m, obj, &order);
     let mut r = SearchResult::basic("nn", m, obj, best, order, t0.elapsed().as_secs_f64());
     let steps: u64 = hist.iter().sum();

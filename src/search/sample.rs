@@ -32,40 +32,52 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     }
     // Histogram range from a fixed pilot sample: mean +- 8 sd (outliers land in the end bins;
     // min and max stay exact).
-    let pilot: Vec<f64> = (0..500).map(|r| path::cost(m, obj, &random_order(n, opt.seed, r))).collect();
+    let pilot: Vec<f64> = (0..500)
+        .map(|r| path::cost(m, obj, &random_order(n, opt.seed, r)))
+        .collect();
     let pm = pilot.iter().sum::<f64>() / pilot.len() as f64;
-    let ps = (pilot.iter().map(|c| (c - pm).powi(2)).sum::<f64>() / (pilot.len() - 1) as f64).sqrt();
+    let ps =
+        (pilot.iter().map(|c| (c - pm).powi(2)).sum::<f64>() / (pilot.len() - 1) as f64).sqrt();
     let (lo, hi) = (pm - 8.0 * ps, pm + 8.0 * ps);
     let chunks = total.div_ceil(CHUNK);
     let pb = stop::progress(opt.progress, chunks, "sample");
     let keep = opt.keep_samples as u64;
-    let parts: Vec<Option<(Distribution, f64, Vec<u32>, Vec<f64>)>> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            if opt.stop.done() {
-                return None;
-            }
-            let mut rng = task_rng(opt.seed ^ SALT, c);
-            let mut d = Distribution::new(lo, hi, opt.bins);
-            let mut perm: Vec<u32> = (0..n as u32).collect();
-            let mut best = (f64::INFINITY, Vec::new());
-            let mut kept = Vec::new();
-            let count = CHUNK.min(total - c * CHUNK);
-            for s in 0..count {
-                perm.shuffle(&mut rng);
-                let v = path::cost(m, obj, &perm);
-                d.push(v);
-                if v < best.0 {
-                    best = (v, perm.clone());
+    // Batches of chunks, so that a deadline (equal-time comparisons) is noticed promptly.
+    let batch = 4 * rayon::current_num_threads() as u64;
+    let mut parts: Vec<Option<(Distribution, f64, Vec<u32>, Vec<f64>)>> = Vec::new();
+    let mut next = 0;
+    while next < chunks && !opt.stop.done() {
+        let end = (next + batch).min(chunks);
+        let done: Vec<_> = (next..end)
+            .into_par_iter()
+            .map(|c| {
+                let mut rng = task_rng(opt.seed ^ SALT, c);
+                let mut d = Distribution::new(lo, hi, opt.bins);
+                let mut perm: Vec<u32> = (0..n as u32).collect();
+                let mut best = (f64::INFINITY, Vec::new());
+                let mut kept = Vec::new();
+                let count = CHUNK.min(total - c * CHUNK);
+                for s in 0..count {
+                    perm.shuffle(&mut rng);
+                    let v = path::cost(m, obj, &perm);
+                    d.push(v);
+                    if v < best.0 {
+                        best = (v, perm.clone());
+                    }
+                    if c * CHUNK + s < keep {
+                        kept.push(v);
+                    }
                 }
-                if c * CHUNK + s < keep {
-                    kept.push(v);
-                }
-            }
-            pb.inc(1);
-            Some((d, best.0, best.1, kept))
-        })
-        .collect();
+                pb.inc(1);
+                Some((d, best.0, best.1, kept))
+            })
+            .collect();
+        parts.extend(done);
+        next = end;
+    }
+    if next < chunks {
+        parts.push(None);
+    }
     pb.finish_and_clear();
     let mut dist = Distribution::new(lo, hi, opt.bins);
     let mut best = (f64::INFINITY, Vec::new());

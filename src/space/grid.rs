@@ -41,16 +41,25 @@ impl Points {
     /// Points from flat coordinates (`m` per point). `m` must be even and >= 2.
     pub fn new(m: usize, coords: Vec<f64>) -> Result<Points> {
         if m < 2 || m % 2 != 0 {
-            return Err(Error::invalid("dim", format!("{m}: the dimension must be even and >= 2")));
+            return Err(Error::invalid(
+                "dim",
+                format!("{m}: the dimension must be even and >= 2"),
+            ));
         }
         if m / 2 > phasetsp_kernels::trajectory::MAX_AXES {
             return Err(Error::invalid("dim", format!("{m}: at most 32 dimensions")));
         }
         if coords.len() % m != 0 {
-            return Err(Error::invalid("points", "coordinate count is not a multiple of m"));
+            return Err(Error::invalid(
+                "points",
+                "coordinate count is not a multiple of m",
+            ));
         }
         if let Some(p) = coords.iter().position(|c| !c.is_finite()) {
-            return Err(Error::invalid("points", format!("point {} has a non-finite coordinate", p / m)));
+            return Err(Error::invalid(
+                "points",
+                format!("point {} has a non-finite coordinate", p / m),
+            ));
         }
         Ok(Points { m, coords })
     }
@@ -65,12 +74,20 @@ impl Points {
         ranges: Option<&[(f64, f64)]>,
     ) -> Result<Points> {
         if m < 2 || m % 2 != 0 {
-            return Err(Error::invalid("dim", format!("{m}: the dimension must be even and >= 2")));
+            return Err(Error::invalid(
+                "dim",
+                format!("{m}: the dimension must be even and >= 2"),
+            ));
         }
         if n < 2 {
-            return Err(Error::invalid("n", format!("{n}: need at least 2 points per axis")));
+            return Err(Error::invalid(
+                "n",
+                format!("{n}: need at least 2 points per axis"),
+            ));
         }
-        let count = (n as u64).checked_pow(m as u32).filter(|&c| c <= MAX_GRID_POINTS);
+        let count = (n as u64)
+            .checked_pow(m as u32)
+            .filter(|&c| c <= MAX_GRID_POINTS);
         let Some(count) = count else {
             return Err(Error::invalid(
                 "n",
@@ -83,12 +100,18 @@ impl Points {
             Some([r]) => vec![*r; m],
             Some(r) if r.len() == m => r.to_vec(),
             Some(r) => {
-                return Err(Error::invalid("range", format!("{} ranges given, need 1 or {m}", r.len())))
+                return Err(Error::invalid(
+                    "range",
+                    format!("{} ranges given, need 1 or {m}", r.len()),
+                ))
             }
         };
         for (a, &(lo, hi)) in rs.iter().enumerate() {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(Error::invalid("range", format!("axis {a}: need finite lo < hi")));
+                return Err(Error::invalid(
+                    "range",
+                    format!("axis {a}: need finite lo < hi"),
+                ));
             }
         }
         let k = m / 2;

@@ -1,0 +1,204 @@
+//! Fair comparison of methods: each gets the same wall-clock budget (or the same number of
+//! arc-cost lookups) on the same instance and seed, and is scored against random sampling with
+//! the paper's statistics.
+//!
+//! With `mu_s`, `sd_s`, `min_s` from sampling: `Z = (mean_m - mu_s) / sd_s`,
+//! `Z' = (min_m - min_s) / sd_s`, `Z'' = (max_m - min_s) / sd_s`. `P_c = CDF(Z)` is the chance
+//! that one random path is cheaper than the method's mean (the paper prints `1 - CDF(Z)`, which
+//! is the complement; its numbers use the lower tail), and `P_ln = 1 - (1 - P_c)^n` the chance
+//! that the `n` samples drawn contain one.
+
+use crate::error::{Error, Result};
+use crate::matrix::CostMatrix;
+use crate::path::Objective;
+use crate::search::{self, Method, Options, RunStats};
+use crate::stats::normal;
+
+/// How effort is equalised.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub enum Budget {
+    /// Seconds of wall-clock time per method.
+    Seconds(f64),
+    /// Arc-cost lookups per method (machine-independent).
+    Evaluations(u64),
+}
+
+/// One method's row.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    /// Method.
+    pub method: String,
+    /// Runs, samples or restarts counted.
+    pub count: u64,
+    /// Mean cost.
+    pub mean: f64,
+    /// Best cost.
+    pub min: f64,
+    /// Worst cost.
+    pub max: f64,
+    /// Standard deviation.
+    pub sd: f64,
+    /// Z against sampling (mean).
+    pub z: Option<f64>,
+    /// Z' (min vs sampling min).
+    pub z_min: Option<f64>,
+    /// Z'' (max vs sampling min).
+    pub z_max: Option<f64>,
+    /// CDF(Z): chance that one random path beats the method's mean.
+    pub p_c: Option<f64>,
+    /// Chance that the sampled paths contain one cheaper than the method's mean.
+    pub p_ln: Option<f64>,
+    /// Wall-clock seconds used.
+    pub seconds: f64,
+    /// Arc-cost lookups (approximate for local search).
+    pub evaluations: u64,
+    /// Best order.
+    #[serde(skip)]
+    pub path: Vec<u32>,
+    /// Every run's cost.
+    #[serde(skip)]
+    pub costs: Vec<f64>,
+}
+
+/// The comparison table.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Comparison {
+    /// The effort each method got.
+    pub budget: Budget,
+    /// Seed.
+    pub seed: u64,
+    /// Rows in the order asked.
+    pub rows: Vec<Row>,
+}
+
+/// Runs every method with the same budget; `sample` is added if missing (it is the reference).
+pub fn compare(
+    m: &CostMatrix,
+    obj: Objective,
+    methods: &[Method],
+    budget: Budget,
+    base: &Options,
+) -> Result<Comparison> {
+    if methods.is_empty() {
+        return Err(Error::invalid("methods", "name at least one method"));
+    }
+    let n = m.n() as u64;
+    let mut list: Vec<Method> = methods.to_vec();
+    if !list.contains(&Method::Sample) {
+        list.insert(0, Method::Sample);
+    }
+    let mut rows = Vec::new();
+    for &method in &list {
+        let mut opt = base.clone();
+        opt.stop = crate::search::Stop::new();
+        match budget {
+            Budget::Seconds(s) => {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(Error::invalid("budget", "must be > 0 seconds"));
+                }
+                opt.time_limit = Some(s);
+                opt.runs = None;
+                opt.samples = u64::MAX / 4;
+                opt.iterations = None;
+            }
+            Budget::Evaluations(e) => {
+                opt.time_limit = None;
+                opt.samples = (e / n.max(1)).max(1);
+                opt.runs = Some(((e / (n * n / 2).max(1)).max(1)) as usize);
+                if matches!(method, Method::Ils | Method::TwoOpt | Method::OrOpt) {
+                    opt.runs = Some(rayon::current_num_threads());
+                    // A kick plus repair examines roughly 100 arcs per node touched.
+                    opt.iterations = Some((e / (opt.runs.unwrap() as u64 * 2000)).max(1));
+                }
+            }
+        }
+        let r = search::run(m, obj, method, &opt)?;
+        let costs = if r.run_costs.is_empty() {
+            vec![r.cost]
+        } else {
+            r.run_costs.clone()
+        };
+        let stats = r.runs.clone().unwrap_or_else(|| RunStats::of(&costs));
+        rows.push(Row {
+            method: method.name().to_string(),
+            count: stats.count,
+            mean: stats.mean,
+            min: stats.min.min(r.cost),
+            max: stats.max,
+            sd: stats.sd,
+            z: None,
+            z_min: None,
+            z_max: None,
+            p_c: None,
+            p_ln: None,
+            seconds: r.seconds,
+            evaluations: r.evaluations,
+            path: r.path,
+            costs,
+        });
+    }
+    let s = rows
+        .iter()
+        .find(|r| r.method == "sample")
+        .cloned()
+        .expect("sample row");
+    for r in rows.iter_mut().filter(|r| r.method != "sample") {
+        score(r, &s);
+    }
+    Ok(Comparison {
+        budget,
+        seed: base.seed,
+        rows,
+    })
+}
+
+/// Fills the Z statistics of `r` against the sampling row `s`.
+pub fn score(r: &mut Row, s: &Row) {
+    if s.sd > 0.0 {
+        let z = (r.mean - s.mean) / s.sd;
+        r.z = Some(z);
+        r.z_min = Some((r.min - s.min) / s.sd);
+        r.z_max = Some((r.max - s.min) / s.sd);
+        r.p_c = Some(normal::p_lower(z));
+        r.p_ln = Some(normal::p_ln(z, s.count));
+    }
+}
+
+fn f(v: Option<f64>, d: usize) -> String {
+    v.map_or("".into(), |x| format!("{x:.d$}"))
+}
+
+/// Markdown table.
+pub fn markdown(c: &Comparison) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "Budget: {} per method, seed {}.\n\n",
+        match c.budget {
+            Budget::Seconds(x) => format!("{x} s wall clock"),
+            Budget::Evaluations(e) => format!("{e} arc-cost lookups"),
+        },
+        c.seed
+    ));
+    s.push_str(
+        "| method | count | mean | min | max | sd | Z | Z' | Z'' | P_c | P_ln | seconds |\n",
+    );
+    s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for r in &c.rows {
+        s.push_str(&format!(
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {} | {} | {} | {:.2} |\n",
+            r.method,
+            r.count,
+            r.mean,
+            r.min,
+            r.max,
+            r.sd,
+            f(r.z, 1),
+            f(r.z_min, 1),
+            f(r.z_max, 1),
+            r.p_c.map_or("".into(), |x| format!("{x:.2e}")),
+            r.p_ln.map_or("".into(), |x| format!("{x:.2e}")),
+            r.seconds
+        ));
+    }
+    s
+}

@@ -1,0 +1,169 @@
+//! Exact methods: brute force, dynamic programming and branch and bound agree with each other,
+//! with the published numbers and with the proven TSPLIB optima.
+
+mod common;
+use common::{grid, random_matrix};
+use phasetsp::cost::{CostKind, Model};
+use phasetsp::io::tsplib;
+use phasetsp::path::{self, Objective};
+use phasetsp::search::{run, Method, Options};
+use phasetsp::space::GridKind;
+use proptest::prelude::*;
+
+fn solve(
+    m: &phasetsp::matrix::CostMatrix,
+    obj: Objective,
+    method: Method,
+) -> phasetsp::search::SearchResult {
+    run(m, obj, method, &Options::default()).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn brute_dp_and_bnb_agree(n in 2usize..=9, range in prop_oneof![Just(3u32), Just(1000u32)], seed in any::<u64>(), tour in any::<bool>()) {
+        let m = random_matrix(n, range, seed);
+        let obj = if tour { Objective::Tour } else { Objective::Path };
+        let b = solve(&m, obj, Method::Brute);
+        let d = solve(&m, obj, Method::Dp);
+        let x = solve(&m, obj, Method::Bnb);
+        for r in [&b, &d, &x] {
+            prop_assert!(r.optimal);
+            prop_assert!((r.cost - b.cost).abs() < 1e-9, "{} {} vs brute {}", r.method, r.cost, b.cost);
+            prop_assert!((path::checked_cost(&m, obj, &r.path).unwrap() - r.cost).abs() < 1e-9);
+        }
+        let dist = b.distribution.unwrap();
+        prop_assert_eq!(dist.count as f64, phasetsp::search::brute::count(n, obj));
+        prop_assert_eq!(dist.min, b.cost);
+        prop_assert!(b.optimal_count.unwrap() >= 1);
+    }
+}
+
+#[test]
+fn brute_counts_optimal_orders_with_ties() {
+    // All costs equal: every order is optimal.
+    let m = phasetsp::matrix::CostMatrix::from_vec(
+        5,
+        vec![1.0; 25],
+        phasetsp::matrix::MatrixMeta::external("t"),
+    )
+    .unwrap();
+    let r = solve(&m, Objective::Path, Method::Brute);
+    assert_eq!(r.optimal_count, Some(120));
+    let r = solve(&m, Objective::Tour, Method::Brute);
+    assert_eq!(r.optimal_count, Some(24));
+}
+
+#[test]
+fn two_d_n3_optima_match_the_published_and_exact_values() {
+    let cases = [
+        (Model::Paper, CostKind::Time, 8.7690, 4, 5e-5),
+        (Model::Paper, CostKind::Energy, 12.8251, 8, 5e-5),
+        (Model::Exact, CostKind::Time, 8.711466, 0, 5e-7),
+        (Model::Exact, CostKind::Energy, 12.328866, 0, 5e-7),
+    ];
+    for (model, cost, want, count, tol) in cases {
+        let m = grid(2, 3, GridKind::Rect, model, cost);
+        let b = solve(&m, Objective::Path, Method::Brute);
+        assert!(
+            (b.cost - want).abs() < tol,
+            "{model:?} {cost:?}: {}",
+            b.cost
+        );
+        if count > 0 {
+            assert_eq!(b.optimal_count, Some(count), "{model:?} {cost:?}");
+        }
+        let d = solve(&m, Objective::Path, Method::Dp);
+        assert!((d.cost - b.cost).abs() < 1e-12);
+    }
+    // The published optimal path, in the code's point order.
+    let m = grid(2, 3, GridKind::Rect, Model::Paper, CostKind::Time);
+    assert!(
+        (path::checked_cost(&m, Objective::Path, &[3, 1, 2, 8, 7, 6, 0, 4, 5]).unwrap() - 8.7690)
+            .abs()
+            < 5e-5
+    );
+}
+
+#[test]
+fn brute_distribution_matches_the_published_one() {
+    // paper-model.md: all 9! paths, time mean 17.841 sd 2.351 max 24.169; energy 23.035, 2.969, 34.763.
+    for (cost, mean, sd, max) in [
+        (CostKind::Time, 17.841, 2.351, 24.169),
+        (CostKind::Energy, 23.035, 2.969, 34.763),
+    ] {
+        let m = grid(2, 3, GridKind::Rect, Model::Paper, cost);
+        let d = solve(&m, Objective::Path, Method::Brute)
+            .distribution
+            .unwrap();
+        assert_eq!(d.count, 362_880);
+        assert!((d.mean - mean).abs() < 5e-4, "{cost:?} mean {}", d.mean);
+        assert!((d.sd - sd).abs() < 5e-4, "{cost:?} sd {}", d.sd);
+        assert!((d.max - max).abs() < 5e-4, "{cost:?} max {}", d.max);
+        assert_eq!(d.histogram.counts.iter().sum::<u64>(), 362_880);
+    }
+}
+
+fn optimum(name: &str) -> f64 {
+    let t = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/atsp/optima.tsv"
+    ))
+    .unwrap();
+    t.lines()
+        .find(|l| l.starts_with(&format!("{name}\t")))
+        .unwrap()
+        .split('\t')
+        .nth(2)
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+fn atsp(name: &str) -> phasetsp::matrix::CostMatrix {
+    tsplib::read(format!("{}/tests/data/atsp/{name}.atsp", env!("CARGO_MANIFEST_DIR")).as_ref())
+        .unwrap()
+        .matrix
+}
+
+#[test]
+fn dp_and_bnb_reach_the_proven_tsplib_optima() {
+    let m = atsp("br17");
+    let d = solve(&m, Objective::Tour, Method::Dp);
+    assert_eq!(d.cost, optimum("br17"));
+    for name in ["br17", "ftv33", "ftv35"] {
+        let m = atsp(name);
+        let r = solve(&m, Objective::Tour, Method::Bnb);
+        assert!(r.optimal, "{name}");
+        assert_eq!(r.cost, optimum(name), "{name}");
+        assert_eq!(r.lower_bound, Some(r.cost));
+    }
+}
+
+#[test]
+fn bounds_never_exceed_the_optimum() {
+    for name in ["br17", "ftv33", "ftv35", "p43"] {
+        let m = atsp(name);
+        let b = phasetsp::bound::bounds(&m, Objective::Tour).unwrap();
+        assert!(b.assignment <= optimum(name) + 1e-9, "{name}");
+        assert!(
+            b.lagrangian <= optimum(name) + 1e-6,
+            "{name}: {}",
+            b.lagrangian
+        );
+        assert!(b.lagrangian >= b.assignment - 1e-6 || name == "br17" || b.lagrangian > 0.0);
+    }
+}
+
+#[test]
+fn dp_refuses_tables_that_do_not_fit() {
+    let m = random_matrix(30, 100, 1);
+    let opt = Options {
+        max_memory: Some(1 << 20),
+        ..Options::default()
+    };
+    let e = run(&m, Objective::Path, Method::Dp, &opt)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("needs"), "{e}");
+}

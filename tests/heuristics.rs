@@ -1,0 +1,308 @@
+//! Heuristics: move deltas against full recomputes, nearest neighbour against a naive
+//! reference, the published 6D numbers, determinism across thread counts, and every method
+//! against brute force on small instances.
+
+mod common;
+use common::{grid, random_matrix};
+use phasetsp::cost::{CostKind, Model};
+use phasetsp::path::{self, Objective};
+use phasetsp::search::local::{Move, Tour};
+use phasetsp::search::{nearest, run, Method, NnStarts, Options, Start};
+use phasetsp::space::GridKind;
+use phasetsp_kernels::path_cost::{walk_cost, Dense, WithDummy};
+use proptest::prelude::*;
+
+fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(
+    c: &C,
+    order: &[u32],
+    seed: u64,
+) -> Result<(), TestCaseError> {
+    let mut t = Tour::new(c, order, 1e-12);
+    let len = t.w.len();
+    let mut s = seed | 1;
+    let mut next = |m: usize| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s % m as u64) as usize
+    };
+    for _ in 0..60 {
+        let last = len - 2;
+        let mv = match next(4) {
+            3 => {
+                let p = 1 + next(last - 1);
+                let q = p + 1 + next(last - p);
+                if q > last {
+                    continue;
+                }
+                Move::Exchange { p, q }
+            }
+            0 => {
+                let i = 1 + next(last - 1);
+                let j = i + 1 + next(last - i);
+                if j > last {
+                    continue;
+                }
+                Move::Reverse { i, j }
+            }
+            1 => {
+                let i = 1 + next(last);
+                let j = (i + next(3)).min(last);
+                let k = next(last + 1);
+                if k + 1 >= i && k <= j {
+                    continue;
+                }
+                Move::Segment {
+                    i,
+                    j,
+                    k,
+                    rev: next(2) == 1,
+                }
+            }
+            _ => {
+                let i = next(last - 1);
+                let j = i + 1 + next(last - i - 1);
+                let k = j + 1 + next(last - j);
+                if k > last {
+                    continue;
+                }
+                Move::Swap { i, j, k }
+            }
+        };
+        let before = walk_cost(c, &t.w);
+        let d = t.delta(mv);
+        let mut touched = Vec::new();
+        t.apply(mv, d, &mut touched);
+        let after = walk_cost(c, &t.w);
+        prop_assert!(
+            (after - before - d).abs() < 1e-9 * before.abs().max(1.0),
+            "{mv:?}: {} vs {d}",
+            after - before
+        );
+        let mut sorted = t.w[..len - 1].to_vec();
+        sorted.sort();
+        prop_assert!(
+            sorted.iter().enumerate().all(|(i, &v)| v as usize == i),
+            "walk is no longer a permutation"
+        );
+        for (p, &v) in t.w[..len - 1].iter().enumerate() {
+            prop_assert_eq!(t.pos[v as usize] as usize, p);
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn every_move_delta_equals_a_full_recompute(n in 6usize..40, seed in any::<u64>()) {
+        let m = random_matrix(n, 1000, seed);
+        let order: Vec<u32> = (0..n as u32).collect();
+        check_moves(&Dense { c: m.data(), n }, &order, seed)?;
+        let with_dummy: Vec<u32> = std::iter::once(n as u32).chain(0..n as u32).collect();
+        check_moves(&WithDummy { c: m.data(), n }, &with_dummy, seed ^ 1)?;
+    }
+}
+
+/// Naive nearest neighbour: scan all j, collect the tie set in index order.
+fn naive_nn(m: &phasetsp::matrix::CostMatrix, start: u32, tol: f64) -> (Vec<u32>, Vec<usize>) {
+    let n = m.n();
+    let mut seen = vec![false; n];
+    seen[start as usize] = true;
+    let mut order = vec![start];
+    let mut sizes = Vec::new();
+    let mut cur = start as usize;
+    for _ in 1..n {
+        let cmin = (0..n)
+            .filter(|&j| !seen[j])
+            .map(|j| m.get(cur, j))
+            .fold(f64::INFINITY, f64::min);
+        let tie: Vec<usize> = (0..n)
+            .filter(|&j| {
+                !seen[j] && (m.get(cur, j) == cmin || (m.get(cur, j) - cmin).abs() < tol * cmin)
+            })
+            .collect();
+        sizes.push(tie.len());
+        cur = tie[0];
+        seen[cur] = true;
+        order.push(cur as u32);
+    }
+    (order, sizes)
+}
+
+#[test]
+fn nearest_neighbour_matches_a_naive_reference() {
+    for seed in 0..30 {
+        let m = random_matrix(25, 40, seed);
+        // Without ties the kernel and the naive scan must give the same path.
+        let distinct = random_matrix(25, 1_000_000_007, seed);
+        let mut hist = Vec::new();
+        let (want, _) = naive_nn(&distinct, 3, 0.0);
+        let got = nearest::run_from(
+            &distinct,
+            3,
+            0.0,
+            &mut phasetsp::search::task_rng(1, 0),
+            &mut hist,
+        );
+        assert_eq!(got, want);
+        // With ties: every step picks a member of the naive tie set, and sizes add up.
+        let mut hist = Vec::new();
+        let got = nearest::run_from(
+            &m,
+            0,
+            0.1,
+            &mut phasetsp::search::task_rng(seed, 0),
+            &mut hist,
+        );
+        path::validate(&got, 25).unwrap();
+        let mut seen = vec![false; 25];
+        seen[0] = true;
+        let mut expect_hist = vec![0u64; 26];
+        for w in got.windows(2) {
+            let (cur, nxt) = (w[0] as usize, w[1] as usize);
+            let cmin = (0..25)
+                .filter(|&j| !seen[j])
+                .map(|j| m.get(cur, j))
+                .fold(f64::INFINITY, f64::min);
+            let tie: Vec<usize> = (0..25)
+                .filter(|&j| {
+                    !seen[j] && (m.get(cur, j) == cmin || (m.get(cur, j) - cmin).abs() < 0.1 * cmin)
+                })
+                .collect();
+            assert!(tie.contains(&nxt));
+            expect_hist[tie.len()] += 1;
+            seen[nxt] = true;
+        }
+        hist.resize(26, 0);
+        assert_eq!(hist, expect_hist);
+    }
+}
+
+#[test]
+fn published_6d_nearest_neighbour_and_sampling_numbers() {
+    let opt = Options {
+        runs: Some(10),
+        ..Options::default()
+    };
+    let t = grid(6, 3, GridKind::Rect, Model::Paper, CostKind::Time);
+    let r = run(&t, Objective::Path, Method::Nn, &opt).unwrap();
+    let rs = r.runs.unwrap();
+    assert!((1005.0..=1016.0).contains(&rs.min), "time best {}", rs.min);
+    assert!(
+        (1012.0..=1023.0).contains(&rs.mean),
+        "time mean {}",
+        rs.mean
+    );
+    let e = grid(6, 3, GridKind::Rect, Model::Paper, CostKind::Energy);
+    let r = run(&e, Objective::Path, Method::Nn, &opt).unwrap();
+    let rs = r.runs.unwrap();
+    assert!(
+        (3390.0..=3425.0).contains(&rs.mean),
+        "energy mean {}",
+        rs.mean
+    );
+    // Sampling: mean of a random path = (n - 1) x mean arc; 20,000 samples, 5 standard errors.
+    let sopt = Options {
+        samples: 20_000,
+        ..Options::default()
+    };
+    for (m, mean, sd) in [(&t, 2245.4, 16.6), (&e, 9411.6, 121.0)] {
+        let s = run(m, Objective::Path, Method::Sample, &sopt)
+            .unwrap()
+            .distribution
+            .unwrap();
+        assert!(
+            (s.mean - mean).abs() < 5.0 * sd / (20_000f64).sqrt() + 0.1,
+            "{} vs {mean}",
+            s.mean
+        );
+        assert!((s.sd / sd - 1.0).abs() < 0.1, "sd {} vs {sd}", s.sd);
+    }
+}
+
+#[test]
+fn same_seed_same_result_on_one_and_two_threads() {
+    let m = grid(6, 3, GridKind::Rect, Model::Exact, CostKind::Energy);
+    let go = |threads: usize, method: Method| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let opt = Options {
+                runs: Some(if method == Method::Nn { 40 } else { 3 }),
+                samples: 30_000,
+                iterations: Some(300),
+                seed: 9,
+                ..Options::default()
+            };
+            let r = run(&m, Objective::Path, method, &opt).unwrap();
+            (
+                r.cost,
+                r.path,
+                r.run_costs,
+                r.distribution.map(|d| (d.mean, d.histogram.counts)),
+            )
+        })
+    };
+    for method in [Method::Nn, Method::Sample, Method::Ils, Method::OrOpt] {
+        assert_eq!(go(1, method), go(2, method), "{method:?}");
+    }
+}
+
+#[test]
+fn heuristics_against_brute_force_on_small_instances() {
+    for seed in 0..12 {
+        for obj in [Objective::Path, Objective::Tour] {
+            let m = random_matrix(8, if seed % 2 == 0 { 5 } else { 1000 }, seed);
+            let best = run(&m, obj, Method::Brute, &Options::default())
+                .unwrap()
+                .cost;
+            for method in [
+                Method::Nn,
+                Method::Sample,
+                Method::TwoOpt,
+                Method::OrOpt,
+                Method::Ils,
+            ] {
+                for start in [Start::Nn, Start::Random] {
+                    let opt = Options {
+                        seed,
+                        iterations: Some(500),
+                        samples: 2000,
+                        start: start.clone(),
+                        nn_starts: NnStarts::All,
+                        ..Options::default()
+                    };
+                    let r = run(&m, obj, method, &opt).unwrap();
+                    path::validate(&r.path, 8).unwrap();
+                    assert!((path::cost(&m, obj, &r.path) - r.cost).abs() < 1e-9);
+                    assert!(r.cost >= best - 1e-9, "{method:?} beat the optimum");
+                    if method == Method::Ils {
+                        assert!(
+                            (r.cost - best).abs() < 1e-9,
+                            "ILS missed the optimum on n = 8 ({obj:?}, seed {seed})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn improvement_never_worsens_the_given_start() {
+    let m = grid(2, 4, GridKind::Random, Model::Exact, CostKind::Time);
+    let start: Vec<u32> = (0..16).rev().collect();
+    let c0 = path::cost(&m, Objective::Path, &start);
+    for method in [Method::TwoOpt, Method::OrOpt, Method::Ils] {
+        let opt = Options {
+            start: Start::Given(start.clone()),
+            iterations: Some(200),
+            ..Options::default()
+        };
+        let r = run(&m, Objective::Path, method, &opt).unwrap();
+        assert!(r.cost <= c0 + 1e-12, "{method:?}");
+    }
+}
