@@ -156,7 +156,7 @@ fn nearest_neighbour_matches_a_naive_reference() {
             &mut hist,
         );
         path::validate(&got, 25).unwrap();
-        let mut seen = vec![false; 25];
+        let mut seen = [false; 25];
         seen[0] = true;
         let mut expect_hist = vec![0u64; 26];
         for w in got.windows(2) {

@@ -79,7 +79,7 @@ impl Bb<'_> {
         if self.prunes(lb) {
             return f64::INFINITY;
         }
-        if self.stopped || (self.nodes % 64 == 0 && self.opt.stop.done()) {
+        if self.stopped || (self.nodes.is_multiple_of(64) && self.opt.stop.done()) {
             self.stopped = true;
             return lb;
         }

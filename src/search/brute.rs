@@ -120,10 +120,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
             rayon::current_num_threads()
         )));
     }
-    let small = match (obj, n) {
-        (Objective::Path, 0..=2) | (Objective::Tour, 0..=3) => true,
-        _ => false,
-    };
+    let small = matches!(
+        (obj, n),
+        (Objective::Path, 0..=2) | (Objective::Tour, 0..=3)
+    );
     let c = m.data();
     let run = |lo: f64, hi: f64, bins: usize, pb: &indicatif::ProgressBar| -> (Acc, bool) {
         if small {

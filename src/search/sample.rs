@@ -12,6 +12,9 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 const SALT: u64 = 0x5A_3B1E;
+/// One chunk's result: its distribution, best cost and order, and kept costs.
+type Chunk = (Distribution, f64, Vec<u32>, Vec<f64>);
+
 /// Samples per parallel chunk.
 pub const CHUNK: u64 = 8192;
 
@@ -44,7 +47,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let keep = opt.keep_samples as u64;
     // Batches of chunks, so that a deadline (equal-time comparisons) is noticed promptly.
     let batch = 4 * rayon::current_num_threads() as u64;
-    let mut parts: Vec<Option<(Distribution, f64, Vec<u32>, Vec<f64>)>> = Vec::new();
+    let mut parts: Vec<Option<Chunk>> = Vec::new();
     let mut next = 0;
     while next < chunks && !opt.stop.done() {
         let end = (next + batch).min(chunks);

@@ -40,7 +40,7 @@ pub const MAX_GRID_POINTS: u64 = 1 << 16;
 impl Points {
     /// Points from flat coordinates (`m` per point). `m` must be even and >= 2.
     pub fn new(m: usize, coords: Vec<f64>) -> Result<Points> {
-        if m < 2 || m % 2 != 0 {
+        if m < 2 || !m.is_multiple_of(2) {
             return Err(Error::invalid(
                 "dim",
                 format!("{m}: the dimension must be even and >= 2"),
@@ -49,7 +49,7 @@ impl Points {
         if m / 2 > phasetsp_kernels::trajectory::MAX_AXES {
             return Err(Error::invalid("dim", format!("{m}: at most 32 dimensions")));
         }
-        if coords.len() % m != 0 {
+        if !coords.len().is_multiple_of(m) {
             return Err(Error::invalid(
                 "points",
                 "coordinate count is not a multiple of m",
@@ -73,7 +73,7 @@ impl Points {
         seed: u64,
         ranges: Option<&[(f64, f64)]>,
     ) -> Result<Points> {
-        if m < 2 || m % 2 != 0 {
+        if m < 2 || !m.is_multiple_of(2) {
             return Err(Error::invalid(
                 "dim",
                 format!("{m}: the dimension must be even and >= 2"),
