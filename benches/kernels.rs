@@ -29,10 +29,9 @@ fn matrix_build(c: &mut Criterion) {
                 if model == Model::Paper && n == 4 {
                     continue; // The published schedule is ~50x slower; N=3 shows the ratio.
                 }
-                g.bench_function(
-                    BenchmarkId::new(format!("6D_N{n}"), format!("{model:?}_{cost:?}")),
-                    |b| b.iter(|| build(&p, &spec(model, cost), None).unwrap()),
-                );
+                g.bench_function(BenchmarkId::new(format!("6D_N{n}"), format!("{model:?}_{cost:?}")), |b| {
+                    b.iter(|| build(&p, &spec(model, cost), None).unwrap())
+                });
             }
         }
         g.bench_function(BenchmarkId::new(format!("6D_N{n}"), "Exact_both"), |b| {
@@ -48,29 +47,18 @@ fn kernels(c: &mut Criterion) {
     let order: Vec<u32> = (0..n as u32).rev().collect();
     let mut g = c.benchmark_group("path_cost");
     g.throughput(Throughput::Elements(n as u64 - 1));
-    g.bench_function("6D_N3", |b| {
-        b.iter(|| path_cost(black_box(m.data()), n, black_box(&order)))
-    });
+    g.bench_function("6D_N3", |b| b.iter(|| path_cost(black_box(m.data()), n, black_box(&order))));
     g.finish();
 
-    let small = build(
-        &Points::grid(2, 3, GridKind::Rect, 0, None).unwrap(),
-        &spec(Model::Exact, CostKind::Time),
-        None,
-    )
-    .unwrap();
+    let small = build(&Points::grid(2, 3, GridKind::Rect, 0, None).unwrap(), &spec(Model::Exact, CostKind::Time), None).unwrap();
     let mut g = c.benchmark_group("enumerate");
     g.throughput(Throughput::Elements(362_880));
     g.bench_function("9_points_single_thread", |b| {
         b.iter(|| {
             let mut best = f64::INFINITY;
             for s in 0..9u32 {
-                let mut perm: Vec<u32> = std::iter::once(s)
-                    .chain((0..9).filter(|&x| x != s))
-                    .collect();
-                enumerate(small.data(), 9, &mut perm, 1, 0.0, false, &mut |v, _| {
-                    best = best.min(v)
-                });
+                let mut perm: Vec<u32> = std::iter::once(s).chain((0..9).filter(|&x| x != s)).collect();
+                enumerate(small.data(), 9, &mut perm, 1, 0.0, false, &mut |v, _| best = best.min(v));
             }
             best
         })
@@ -84,15 +72,7 @@ fn kernels(c: &mut Criterion) {
     let mut g = c.benchmark_group("nearest");
     g.throughput(Throughput::Elements(10));
     g.bench_function("10_runs_6D_N3", |b| {
-        b.iter(|| {
-            nearest::runs(
-                &m,
-                Objective::Path,
-                &[0, 50, 100, 150, 200, 250, 300, 350, 400, 450],
-                0.02,
-                1,
-            )
-        })
+        b.iter(|| nearest::runs(&m, Objective::Path, &[0, 50, 100, 150, 200, 250, 300, 350, 400, 450], 0.02, 1))
     });
     g.finish();
 
@@ -104,66 +84,33 @@ fn kernels(c: &mut Criterion) {
     let mut g = c.benchmark_group("move_eval");
     g.throughput(Throughput::Elements(1000));
     g.bench_function("two_opt", |b| {
-        b.iter(|| {
-            (1..1001)
-                .map(|k| delta::two_opt(&dense, &w, &pre, 1 + k % 300, 400 + k % 300))
-                .sum::<f64>()
-        })
+        b.iter(|| (1..1001).map(|k| delta::two_opt(&dense, &w, &pre, 1 + k % 300, 400 + k % 300)).sum::<f64>())
     });
     g.bench_function("or_opt", |b| {
-        b.iter(|| {
-            (1..1001)
-                .map(|k| {
-                    delta::or_opt(
-                        &dense,
-                        &w,
-                        &pre,
-                        10 + k % 300,
-                        12 + k % 300,
-                        400 + k % 300,
-                        k % 2 == 0,
-                    )
-                })
-                .sum::<f64>()
-        })
+        b.iter(|| (1..1001).map(|k| delta::or_opt(&dense, &w, &pre, 10 + k % 300, 12 + k % 300, 400 + k % 300, k % 2 == 0)).sum::<f64>())
     });
     g.bench_function("swap_segments", |b| {
-        b.iter(|| {
-            (1..1001)
-                .map(|k| delta::swap_segments(&dense, &w, k % 300, 300 + k % 100, 500 + k % 200))
-                .sum::<f64>()
-        })
+        b.iter(|| (1..1001).map(|k| delta::swap_segments(&dense, &w, k % 300, 300 + k % 100, 500 + k % 200)).sum::<f64>())
     });
     g.finish();
 
-    let sixteen = build(
-        &Points::grid(2, 4, GridKind::Rect, 0, None).unwrap(),
-        &spec(Model::Exact, CostKind::Time),
-        None,
-    )
-    .unwrap();
+    let sixteen = build(&Points::grid(2, 4, GridKind::Rect, 0, None).unwrap(), &spec(Model::Exact, CostKind::Time), None).unwrap();
     let mut g = c.benchmark_group("dp");
     g.throughput(Throughput::Elements(16 << 15));
-    g.bench_function("16_points", |b| {
-        b.iter(|| run(&sixteen, Objective::Path, Method::Dp, &Options::default()).unwrap())
-    });
+    g.bench_function("16_points", |b| b.iter(|| run(&sixteen, Objective::Path, Method::Dp, &Options::default()).unwrap()));
     g.finish();
 
     let (big, tw) = tour_matrix(&m, Objective::Path);
     let mut g = c.benchmark_group("bound");
     g.sample_size(10);
     g.throughput(Throughput::Elements((big * big) as u64));
-    g.bench_function("assignment_6D_N3", |b| {
-        b.iter(|| Assignment::solve(big, &tw).unwrap())
-    });
+    g.bench_function("assignment_6D_N3", |b| b.iter(|| Assignment::solve(big, &tw).unwrap()));
     g.finish();
 
     let mut g = c.benchmark_group("sample");
     g.sample_size(10);
     g.throughput(Throughput::Elements(100_000));
-    g.bench_function("100k_paths_6D_N3", |b| {
-        b.iter(|| run(&m, Objective::Path, Method::Sample, &Options::default()).unwrap())
-    });
+    g.bench_function("100k_paths_6D_N3", |b| b.iter(|| run(&m, Objective::Path, Method::Sample, &Options::default()).unwrap()));
     g.finish();
 }
 

@@ -55,17 +55,11 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     /// Shorthand for [`Error::Invalid`].
     pub fn invalid(param: &'static str, msg: impl Into<String>) -> Self {
-        Error::Invalid {
-            param,
-            msg: msg.into(),
-        }
+        Error::Invalid { param, msg: msg.into() }
     }
     /// Shorthand for [`Error::Io`].
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io {
-            path: path.into(),
-            source,
-        }
+        Error::Io { path: path.into(), source }
     }
 }
 
@@ -94,11 +88,7 @@ pub fn check_memory(what: &str, need: u128, limit: Option<u128>) -> Result<()> {
     let avail = limit.or_else(available_memory);
     if let Some(a) = avail {
         if need > a {
-            return Err(Error::Memory {
-                what: what.to_string(),
-                need: human_bytes(need),
-                avail: human_bytes(a),
-            });
+            return Err(Error::Memory { what: what.to_string(), need: human_bytes(need), avail: human_bytes(a) });
         }
     }
     Ok(())
@@ -106,10 +96,7 @@ pub fn check_memory(what: &str, need: u128, limit: Option<u128>) -> Result<()> {
 
 /// Writes a file through a temporary file in the same folder and renames it into place, so
 /// that no half-written output is ever left behind.
-pub fn write_atomic(
-    path: &std::path::Path,
-    f: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
-) -> Result<()> {
+pub fn write_atomic(path: &std::path::Path, f: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Result<()> {
     use std::io::Write;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),

@@ -4,6 +4,8 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use phasetsp::cli::instance_args::{Instance, InstanceArgs};
+use phasetsp::experiment::compare::{self, Budget};
+use phasetsp::experiment::reproduce;
 use phasetsp::io::{points_csv, tsplib};
 use phasetsp::matrix::{file, stats};
 use phasetsp::path::{self, Objective};
@@ -12,11 +14,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(
-    name = "phasetsp",
-    version,
-    about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search"
-)]
+#[command(name = "phasetsp", version, about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search")]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -76,7 +74,51 @@ enum Cmd {
         #[arg(long, value_enum, default_value_t = Method::Ils)]
         method: Method,
     },
-    /// Lower bounds (assignment problem) for a certified gap.
+    /// Equal-time (or equal-effort) comparison of methods against random sampling.
+    Compare {
+        #[command(flatten)]
+        inst: InstanceArgs,
+        /// Seconds of wall-clock time per method.
+        #[arg(long, default_value_t = 1.0)]
+        budget: f64,
+        /// Arc-cost lookups per method instead of seconds (machine-independent).
+        #[arg(long)]
+        evaluations: Option<u64>,
+        /// Methods, comma-separated (sample is always included as the reference).
+        #[arg(long, value_delimiter = ',', default_value = "nn,sample,ils")]
+        methods: Vec<Method>,
+        /// Objective (default: path for phase spaces, tour for TSPLIB).
+        #[arg(long, value_enum)]
+        objective: Option<Objective>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also write the markdown table here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// One JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The paper's experiments, tables and figures in one folder.
+    Reproduce {
+        /// Output folder.
+        #[arg(long, default_value = "reproduce-out")]
+        out: PathBuf,
+        /// About a tenth of the published sample sizes (about a minute on 2 cores).
+        #[arg(long)]
+        quick: bool,
+        /// Seed of random grids and searches.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print report.json on stdout instead of a summary.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Lower bounds (assignment problem, Lagrangian 1-arborescence) for a certified gap.
     Bound {
         #[command(flatten)]
         inst: InstanceArgs,
@@ -153,25 +195,11 @@ fn with_instance(mut v: serde_json::Value, inst: &Instance) -> serde_json::Value
 fn run(cli: Cli) -> Result<()> {
     match cli.cmd {
         Cmd::Grid { inst, out } => {
-            let (name, pts) = inst
-                .points()?
-                .context("grid needs --dim/--n or --points, not a matrix source")?;
+            let (name, pts) = inst.points()?.context("grid needs --dim/--n or --points, not a matrix source")?;
             points_csv::write(&pts, &out)?;
-            eprintln!(
-                "{name}: {} points, instance {} -> {}",
-                pts.len(),
-                pts.id(),
-                out.display()
-            );
+            eprintln!("{name}: {} points, instance {} -> {}", pts.len(), pts.id(), out.display());
         }
-        Cmd::Matrix {
-            inst,
-            out,
-            tsplib_out,
-            scale,
-            stats: want,
-            json,
-        } => {
+        Cmd::Matrix { inst, out, tsplib_out, scale, stats: want, json } => {
             let i = inst.resolve()?;
             if let Some(o) = &out {
                 file::save(&i.matrix, o)?;
@@ -186,55 +214,31 @@ fn run(cli: Cli) -> Result<()> {
                 } else {
                     println!("{} (instance {}): n = {}", i.name, i.id, s.n);
                     println!("  mean {:.7}  min {:.7}  max {:.7}", s.mean, s.min, s.max);
-                    println!(
-                        "  asymmetric pairs {} (mean |c_ij - c_ji| {:.6})",
-                        s.asymmetric_pairs, s.mean_asymmetry
-                    );
+                    println!("  asymmetric pairs {} (mean |c_ij - c_ji| {:.6})", s.asymmetric_pairs, s.mean_asymmetry);
                     println!(
                         "  triangle violations {} of {} triples ({})",
                         s.triangle_violations,
                         s.triangle_checked,
-                        if s.triangle_exhaustive {
-                            "all"
-                        } else {
-                            "sampled"
-                        }
+                        if s.triangle_exhaustive { "all" } else { "sampled" }
                     );
                     println!("  distinct values {}", s.distinct_values);
                 }
             } else if out.is_none() && tsplib_out.is_none() {
-                println!(
-                    "{}: n = {} (instance {}); use --stats, --out or --tsplib-out",
-                    i.name,
-                    i.matrix.n(),
-                    i.id
-                );
+                println!("{}: n = {} (instance {}); use --stats, --out or --tsplib-out", i.name, i.matrix.n(), i.id);
             }
         }
-        Cmd::Eval {
-            inst,
-            path: p,
-            objective,
-            json,
-        } => {
+        Cmd::Eval { inst, path: p, objective, json } => {
             let i = inst.resolve()?;
             let order = path::parse_list(&p)?;
             let obj = objective.unwrap_or(i.default_objective);
             let c = path::checked_cost(&i.matrix, obj, &order)?;
             if json {
-                print_json(&with_instance(
-                    serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }),
-                    &i,
-                ))?;
+                print_json(&with_instance(serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }), &i))?;
             } else {
                 println!("{c}");
             }
         }
-        Cmd::Solve {
-            inst,
-            search: s,
-            method,
-        } => {
+        Cmd::Solve { inst, search: s, method } => {
             let i = inst.resolve()?;
             let obj = s.objective.unwrap_or(i.default_objective);
             let opt = options(&s, inst.seed)?;
@@ -245,63 +249,55 @@ fn run(cli: Cli) -> Result<()> {
                 v["threads"] = rayon::current_num_threads().into();
                 print_json(&v)?;
             } else {
-                println!(
-                    "{} on {} (instance {}), {} objective",
-                    r.method,
-                    i.name,
-                    i.id,
-                    obj.name()
-                );
-                println!(
-                    "  cost {}{}",
-                    r.cost,
-                    if r.optimal { " (optimal)" } else { "" }
-                );
+                println!("{} on {} (instance {}), {} objective", r.method, i.name, i.id, obj.name());
+                println!("  cost {}{}", r.cost, if r.optimal { " (optimal)" } else { "" });
                 if let Some(lb) = r.lower_bound {
-                    println!(
-                        "  lower bound {lb}  gap {:.4}%",
-                        100.0 * (r.cost - lb) / lb.abs().max(1e-300)
-                    );
+                    println!("  lower bound {lb}  gap {:.4}%", 100.0 * (r.cost - lb) / lb.abs().max(1e-300));
                 }
                 if let Some(rs) = &r.runs {
-                    println!(
-                        "  runs {}: mean {:.4} sd {:.4} min {:.4} max {:.4}",
-                        rs.count, rs.mean, rs.sd, rs.min, rs.max
-                    );
+                    println!("  runs {}: mean {:.4} sd {:.4} min {:.4} max {:.4}", rs.count, rs.mean, rs.sd, rs.min, rs.max);
                 }
                 if let Some(t) = &r.ties {
-                    println!(
-                        "  ties: largest {} ({} of {} steps tied)",
-                        t.max, t.tied_steps, t.steps
-                    );
+                    println!("  ties: largest {} ({} of {} steps tied)", t.max, t.tied_steps, t.steps);
                 }
                 if let Some(c) = r.optimal_count {
                     println!("  optimal orders: {c}");
                 }
-                println!(
-                    "  path {}",
-                    r.path
-                        .iter()
-                        .map(|x| x.to_string())
-                        .collect::<Vec<_>>()
-                        .join(",")
-                );
-                println!(
-                    "  {:.3} s{}",
-                    r.seconds,
-                    if r.interrupted {
-                        " (stopped early)"
-                    } else {
-                        ""
-                    }
-                );
+                println!("  path {}", r.path.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
+                println!("  {:.3} s{}", r.seconds, if r.interrupted { " (stopped early)" } else { "" });
             }
         }
-        Cmd::Bound {
-            inst,
-            objective,
-            json,
-        } => {
+        Cmd::Compare { inst, budget, evaluations, methods, objective, threads, out, json } => {
+            set_threads(threads)?;
+            let i = inst.resolve()?;
+            let obj = objective.unwrap_or(i.default_objective);
+            let b = match evaluations {
+                Some(e) => Budget::Evaluations(e),
+                None => Budget::Seconds(budget),
+            };
+            let base = Options { seed: inst.seed, ..Options::default() };
+            let c = compare::compare(&i.matrix, obj, &methods, b, &base)?;
+            let md = compare::markdown(&c);
+            if let Some(o) = &out {
+                phasetsp::error::write_atomic(o, |w| w.write_all(md.as_bytes()))?;
+            }
+            if json {
+                print_json(&with_instance(serde_json::to_value(&c)?, &i))?;
+            } else {
+                println!("{} (instance {}), {} objective\n\n{md}", i.name, i.id, obj.name());
+            }
+        }
+        Cmd::Reproduce { out, quick, seed, threads, json } => {
+            set_threads(threads)?;
+            let cfg = reproduce::Config { out: out.clone(), quick, seed, progress: !json && std::io::stderr().is_terminal() };
+            let r = reproduce::reproduce(&cfg)?;
+            if json {
+                print_json(&serde_json::to_value(&r)?)?;
+            } else {
+                println!("wrote {}/report.md, report.json and {} figures in {:.1} s", out.display(), r.figures.len(), r.seconds);
+            }
+        }
+        Cmd::Bound { inst, objective, json } => {
             let i = inst.resolve()?;
             let obj = objective.unwrap_or(i.default_objective);
             let b = phasetsp::bound::bounds(&i.matrix, obj)?;
@@ -318,22 +314,23 @@ fn run(cli: Cli) -> Result<()> {
     Ok(())
 }
 
-fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
-    if let Some(t) = s.threads {
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(t) = threads {
         if t == 0 {
             bail!("invalid threads: must be >= 1");
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-            .context("setting up threads")?;
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().context("setting up threads")?;
     }
+    Ok(())
+}
+
+fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
+    set_threads(s.threads)?;
     let start = match s.start.as_str() {
         "nn" => Start::Nn,
         "random" => Start::Random,
         f => {
-            let text = std::fs::read_to_string(f)
-                .with_context(|| format!("--start {f}: not nn, random or a readable file"))?;
+            let text = std::fs::read_to_string(f).with_context(|| format!("--start {f}: not nn, random or a readable file"))?;
             Start::Given(path::parse_list(&text)?)
         }
     };

@@ -35,10 +35,7 @@ impl Objective {
 /// Checks that `order` is a permutation of `0..n`.
 pub fn validate(order: &[u32], n: usize) -> Result<()> {
     if order.len() != n {
-        return Err(Error::Path(format!(
-            "{} points given, the instance has {n}",
-            order.len()
-        )));
+        return Err(Error::Path(format!("{} points given, the instance has {n}", order.len())));
     }
     let mut seen = vec![false; n];
     for &p in order {
@@ -57,10 +54,7 @@ pub fn validate(order: &[u32], n: usize) -> Result<()> {
 pub fn parse_list(s: &str) -> Result<Vec<u32>> {
     s.split(|c: char| c == ',' || c.is_whitespace())
         .filter(|t| !t.is_empty())
-        .map(|t| {
-            t.parse::<u32>()
-                .map_err(|_| Error::Path(format!("{t:?} is not a point index")))
-        })
+        .map(|t| t.parse::<u32>().map_err(|_| Error::Path(format!("{t:?} is not a point index"))))
         .collect()
 }
 

@@ -3,15 +3,8 @@
 use std::process::Command;
 
 fn phasetsp(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_phasetsp"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
+    let out = Command::new(env!("CARGO_BIN_EXE_phasetsp")).args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
 fn json(args: &[&str]) -> serde_json::Value {
@@ -23,16 +16,7 @@ fn json(args: &[&str]) -> serde_json::Value {
 #[test]
 fn matrix_stats_json_has_the_documented_keys() {
     let v = json(&["matrix", "--dim", "2", "--n", "3", "--stats", "--json"]);
-    for k in [
-        "n",
-        "mean",
-        "min",
-        "max",
-        "asymmetric_pairs",
-        "triangle_violations",
-        "distinct_values",
-        "instance_id",
-    ] {
+    for k in ["n", "mean", "min", "max", "asymmetric_pairs", "triangle_violations", "distinct_values", "instance_id"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     assert_eq!(v["n"], 9);
@@ -41,64 +25,28 @@ fn matrix_stats_json_has_the_documented_keys() {
 
 #[test]
 fn eval_matches_solve_and_rejects_non_permutations() {
-    let s = json(&[
-        "solve", "--dim", "2", "--n", "3", "--method", "brute", "--json",
-    ]);
-    let path: Vec<String> = s["path"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.to_string())
-        .collect();
-    let e = json(&[
-        "eval",
-        "--dim",
-        "2",
-        "--n",
-        "3",
-        "--path",
-        &path.join(","),
-        "--json",
-    ]);
+    let s = json(&["solve", "--dim", "2", "--n", "3", "--method", "brute", "--json"]);
+    let path: Vec<String> = s["path"].as_array().unwrap().iter().map(|x| x.to_string()).collect();
+    let e = json(&["eval", "--dim", "2", "--n", "3", "--path", &path.join(","), "--json"]);
     assert!((e["cost"].as_f64().unwrap() - s["cost"].as_f64().unwrap()).abs() < 1e-12);
     for bad in ["0,1,2", "0,1,2,3,4,5,6,7,7", "0,1,2,3,4,5,6,7,9", "0,1,x"] {
         let (code, _, err) = phasetsp(&["eval", "--dim", "2", "--n", "3", "--path", bad]);
         assert_ne!(code, 0, "{bad}");
-        assert!(
-            err.contains("path") || err.contains("point"),
-            "{bad}: {err}"
-        );
+        assert!(err.contains("path") || err.contains("point"), "{bad}: {err}");
     }
 }
 
 #[test]
 fn solve_json_has_the_documented_keys() {
-    let v = json(&[
-        "solve", "--dim", "2", "--n", "3", "--method", "brute", "--json", "--bins", "20",
-    ]);
-    for k in [
-        "method",
-        "n",
-        "objective",
-        "cost",
-        "path",
-        "optimal",
-        "lower_bound",
-        "seconds",
-        "instance_id",
-    ] {
+    let v = json(&["solve", "--dim", "2", "--n", "3", "--method", "brute", "--json", "--bins", "20"]);
+    for k in ["method", "n", "objective", "cost", "path", "optimal", "lower_bound", "seconds", "instance_id"] {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     for k in ["count", "mean", "sd", "min", "max", "histogram"] {
-        assert!(
-            v["distribution"].get(k).is_some(),
-            "missing distribution.{k}"
-        );
+        assert!(v["distribution"].get(k).is_some(), "missing distribution.{k}");
     }
     assert_eq!(v["distribution"]["count"], 362880);
-    let nn = json(&[
-        "solve", "--dim", "6", "--n", "3", "--method", "nn", "--runs", "5", "--json",
-    ]);
+    let nn = json(&["solve", "--dim", "6", "--n", "3", "--method", "nn", "--runs", "5", "--json"]);
     for k in ["count", "mean", "sd", "min", "max"] {
         assert!(nn["runs"].get(k).is_some(), "missing runs.{k}");
     }
@@ -115,44 +63,18 @@ fn grid_and_matrix_files_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("g.csv");
     let bin = dir.path().join("m.bin");
-    let (code, _, err) = phasetsp(&[
-        "grid",
-        "--dim",
-        "2",
-        "--n",
-        "4",
-        "--grid",
-        "random",
-        "--seed",
-        "5",
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
+    let (code, _, err) = phasetsp(&["grid", "--dim", "2", "--n", "4", "--grid", "random", "--seed", "5", "--out", csv.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    let a = json(&[
-        "matrix",
-        "--points",
-        csv.to_str().unwrap(),
-        "--out",
-        bin.to_str().unwrap(),
-        "--json",
-    ]);
+    let a = json(&["matrix", "--points", csv.to_str().unwrap(), "--out", bin.to_str().unwrap(), "--json"]);
     let b = json(&["matrix", "--matrix", bin.to_str().unwrap(), "--json"]);
-    let c = json(&[
-        "matrix", "--dim", "2", "--n", "4", "--grid", "random", "--seed", "5", "--json",
-    ]);
+    let c = json(&["matrix", "--dim", "2", "--n", "4", "--grid", "random", "--seed", "5", "--json"]);
     assert_eq!(a["mean"], b["mean"]);
     assert_eq!(a["instance_id"], b["instance_id"]);
     assert_eq!(a["instance_id"], c["instance_id"]);
-    let d = json(&[
-        "matrix", "--dim", "2", "--n", "4", "--grid", "random", "--seed", "6", "--json",
-    ]);
+    let d = json(&["matrix", "--dim", "2", "--n", "4", "--grid", "random", "--seed", "6", "--json"]);
     assert_ne!(a["instance_id"], d["instance_id"]);
     // No temporary files left beside the outputs.
-    let names: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 2, "{names:?}");
 }
 
@@ -162,52 +84,21 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["matrix", "--dim", "3", "--n", "3"], "dim"),
         (&["matrix", "--dim", "2", "--n", "1"], "n"),
         (&["matrix", "--dim", "2", "--n", "3", "--amax", "0"], "amax"),
-        (
-            &["matrix", "--dim", "2", "--n", "3", "--amax", "-1"],
-            "amax",
-        ),
-        (
-            &["matrix", "--dim", "2", "--n", "3", "--cost", "money"],
-            "money",
-        ),
-        (
-            &["matrix", "--dim", "2", "--n", "3", "--model", "magic"],
-            "magic",
-        ),
+        (&["matrix", "--dim", "2", "--n", "3", "--amax", "-1"], "amax"),
+        (&["matrix", "--dim", "2", "--n", "3", "--cost", "money"], "money"),
+        (&["matrix", "--dim", "2", "--n", "3", "--model", "magic"], "magic"),
         (&["matrix", "--dim", "2", "--n", "3", "--bogus"], "bogus"),
         (&["matrix", "--dim", "6", "--n", "7"], "points"),
-        (
-            &["matrix", "--dim", "4", "--n", "12", "--max-memory", "100"],
-            "needs",
-        ),
+        (&["matrix", "--dim", "4", "--n", "12", "--max-memory", "100"], "needs"),
         (&["matrix", "--tsplib", "/nonexistent.atsp"], "nonexistent"),
         (&["matrix", "--matrix", "Cargo.toml"], "magic"),
-        (
-            &["solve", "--dim", "2", "--n", "4", "--method", "brute"],
-            "safe limit",
-        ),
-        (
-            &[
-                "solve",
-                "--dim",
-                "2",
-                "--n",
-                "3",
-                "--method",
-                "ils",
-                "--time-limit",
-                "-1",
-            ],
-            "time-limit",
-        ),
+        (&["solve", "--dim", "2", "--n", "4", "--method", "brute"], "safe limit"),
+        (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
     ];
     for (args, want) in cases {
         let (code, _, err) = phasetsp(args);
         assert_ne!(code, 0, "{args:?} should fail");
-        assert!(
-            err.contains(want),
-            "{args:?}: {err:?} should mention {want:?}"
-        );
+        assert!(err.contains(want), "{args:?}: {err:?} should mention {want:?}");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     }
 }

@@ -5,9 +5,7 @@ use phasetsp::cost::{CostKind, CostSpec, Model};
 use phasetsp::matrix::build::{build, build_both};
 use phasetsp::matrix::stats::stats;
 use phasetsp::space::{GridKind, Points};
-use phasetsp_kernels::trajectory::{
-    exact_energy, exact_min_time, max_end_accel, paper_time, PaperSchedule,
-};
+use phasetsp_kernels::trajectory::{exact_energy, exact_min_time, max_end_accel, paper_time, PaperSchedule};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
@@ -62,14 +60,8 @@ fn exact_time_matches_dense_scan_on_random_pairs() {
         let s = scan_min_time(&p, &q, k, 2.0);
         // The scan's step may jump over a window narrower than 0.05%; accept only when the
         // closed form is feasible and not larger than the scan's answer.
-        assert!(
-            max_end_accel(&p, &q, k, t) <= 2.0 * (1.0 + 1e-9),
-            "case {case}: infeasible"
-        );
-        assert!(
-            t <= s * (1.0 + 1e-9),
-            "case {case}: closed form {t} > scan {s}"
-        );
+        assert!(max_end_accel(&p, &q, k, t) <= 2.0 * (1.0 + 1e-9), "case {case}: infeasible");
+        assert!(t <= s * (1.0 + 1e-9), "case {case}: closed form {t} > scan {s}");
         assert!((t - s).abs() <= 1e-7 * s || t < s, "case {case}");
         if t < s * (1.0 - 1e-6) {
             non_interval += 1;
@@ -77,10 +69,7 @@ fn exact_time_matches_dense_scan_on_random_pairs() {
         // Nothing feasible below t: sample densely below.
         for i in 1..200 {
             let tt = t * i as f64 / 200.0;
-            assert!(
-                max_end_accel(&p, &q, k, tt) > 2.0 * (1.0 - 1e-12),
-                "case {case}: {tt} < {t} feasible"
-            );
+            assert!(max_end_accel(&p, &q, k, tt) > 2.0 * (1.0 - 1e-12), "case {case}: {tt} < {t} feasible");
         }
     }
     assert!(non_interval < 30, "{non_interval}");

@@ -10,11 +10,7 @@ use phasetsp::search::{run, Method, Options};
 use phasetsp::space::GridKind;
 use proptest::prelude::*;
 
-fn solve(
-    m: &phasetsp::matrix::CostMatrix,
-    obj: Objective,
-    method: Method,
-) -> phasetsp::search::SearchResult {
+fn solve(m: &phasetsp::matrix::CostMatrix, obj: Objective, method: Method) -> phasetsp::search::SearchResult {
     run(m, obj, method, &Options::default()).unwrap()
 }
 
@@ -42,12 +38,7 @@ proptest! {
 #[test]
 fn brute_counts_optimal_orders_with_ties() {
     // All costs equal: every order is optimal.
-    let m = phasetsp::matrix::CostMatrix::from_vec(
-        5,
-        vec![1.0; 25],
-        phasetsp::matrix::MatrixMeta::external("t"),
-    )
-    .unwrap();
+    let m = phasetsp::matrix::CostMatrix::from_vec(5, vec![1.0; 25], phasetsp::matrix::MatrixMeta::external("t")).unwrap();
     let r = solve(&m, Objective::Path, Method::Brute);
     assert_eq!(r.optimal_count, Some(120));
     let r = solve(&m, Objective::Tour, Method::Brute);
@@ -65,11 +56,7 @@ fn two_d_n3_optima_match_the_published_and_exact_values() {
     for (model, cost, want, count, tol) in cases {
         let m = grid(2, 3, GridKind::Rect, model, cost);
         let b = solve(&m, Objective::Path, Method::Brute);
-        assert!(
-            (b.cost - want).abs() < tol,
-            "{model:?} {cost:?}: {}",
-            b.cost
-        );
+        assert!((b.cost - want).abs() < tol, "{model:?} {cost:?}: {}", b.cost);
         if count > 0 {
             assert_eq!(b.optimal_count, Some(count), "{model:?} {cost:?}");
         }
@@ -78,24 +65,15 @@ fn two_d_n3_optima_match_the_published_and_exact_values() {
     }
     // The published optimal path, in the code's point order.
     let m = grid(2, 3, GridKind::Rect, Model::Paper, CostKind::Time);
-    assert!(
-        (path::checked_cost(&m, Objective::Path, &[3, 1, 2, 8, 7, 6, 0, 4, 5]).unwrap() - 8.7690)
-            .abs()
-            < 5e-5
-    );
+    assert!((path::checked_cost(&m, Objective::Path, &[3, 1, 2, 8, 7, 6, 0, 4, 5]).unwrap() - 8.7690).abs() < 5e-5);
 }
 
 #[test]
 fn brute_distribution_matches_the_published_one() {
     // paper-model.md: all 9! paths, time mean 17.841 sd 2.351 max 24.169; energy 23.035, 2.969, 34.763.
-    for (cost, mean, sd, max) in [
-        (CostKind::Time, 17.841, 2.351, 24.169),
-        (CostKind::Energy, 23.035, 2.969, 34.763),
-    ] {
+    for (cost, mean, sd, max) in [(CostKind::Time, 17.841, 2.351, 24.169), (CostKind::Energy, 23.035, 2.969, 34.763)] {
         let m = grid(2, 3, GridKind::Rect, Model::Paper, cost);
-        let d = solve(&m, Objective::Path, Method::Brute)
-            .distribution
-            .unwrap();
+        let d = solve(&m, Objective::Path, Method::Brute).distribution.unwrap();
         assert_eq!(d.count, 362_880);
         assert!((d.mean - mean).abs() < 5e-4, "{cost:?} mean {}", d.mean);
         assert!((d.sd - sd).abs() < 5e-4, "{cost:?} sd {}", d.sd);
@@ -105,25 +83,12 @@ fn brute_distribution_matches_the_published_one() {
 }
 
 fn optimum(name: &str) -> f64 {
-    let t = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/atsp/optima.tsv"
-    ))
-    .unwrap();
-    t.lines()
-        .find(|l| l.starts_with(&format!("{name}\t")))
-        .unwrap()
-        .split('\t')
-        .nth(2)
-        .unwrap()
-        .parse()
-        .unwrap()
+    let t = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/atsp/optima.tsv")).unwrap();
+    t.lines().find(|l| l.starts_with(&format!("{name}\t"))).unwrap().split('\t').nth(2).unwrap().parse().unwrap()
 }
 
 fn atsp(name: &str) -> phasetsp::matrix::CostMatrix {
-    tsplib::read(format!("{}/tests/data/atsp/{name}.atsp", env!("CARGO_MANIFEST_DIR")).as_ref())
-        .unwrap()
-        .matrix
+    tsplib::read(format!("{}/tests/data/atsp/{name}.atsp", env!("CARGO_MANIFEST_DIR")).as_ref()).unwrap().matrix
 }
 
 #[test]
@@ -146,11 +111,7 @@ fn bounds_never_exceed_the_optimum() {
         let m = atsp(name);
         let b = phasetsp::bound::bounds(&m, Objective::Tour).unwrap();
         assert!(b.assignment <= optimum(name) + 1e-9, "{name}");
-        assert!(
-            b.lagrangian <= optimum(name) + 1e-6,
-            "{name}: {}",
-            b.lagrangian
-        );
+        assert!(b.lagrangian <= optimum(name) + 1e-6, "{name}: {}", b.lagrangian);
         assert!(b.lagrangian >= b.assignment - 1e-6 || name == "br17" || b.lagrangian > 0.0);
     }
 }
@@ -158,12 +119,7 @@ fn bounds_never_exceed_the_optimum() {
 #[test]
 fn dp_refuses_tables_that_do_not_fit() {
     let m = random_matrix(30, 100, 1);
-    let opt = Options {
-        max_memory: Some(1 << 20),
-        ..Options::default()
-    };
-    let e = run(&m, Objective::Path, Method::Dp, &opt)
-        .unwrap_err()
-        .to_string();
+    let opt = Options { max_memory: Some(1 << 20), ..Options::default() };
+    let e = run(&m, Objective::Path, Method::Dp, &opt).unwrap_err().to_string();
     assert!(e.contains("needs"), "{e}");
 }

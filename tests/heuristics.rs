@@ -12,11 +12,7 @@ use phasetsp::space::GridKind;
 use phasetsp_kernels::path_cost::{walk_cost, Dense, WithDummy};
 use proptest::prelude::*;
 
-fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(
-    c: &C,
-    order: &[u32],
-    seed: u64,
-) -> Result<(), TestCaseError> {
+fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(c: &C, order: &[u32], seed: u64) -> Result<(), TestCaseError> {
     let mut t = Tour::new(c, order, 1e-12);
     let len = t.w.len();
     let mut s = seed | 1;
@@ -52,12 +48,7 @@ fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(
                 if k + 1 >= i && k <= j {
                     continue;
                 }
-                Move::Segment {
-                    i,
-                    j,
-                    k,
-                    rev: next(2) == 1,
-                }
+                Move::Segment { i, j, k, rev: next(2) == 1 }
             }
             _ => {
                 let i = next(last - 1);
@@ -74,17 +65,10 @@ fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(
         let mut touched = Vec::new();
         t.apply(mv, d, &mut touched);
         let after = walk_cost(c, &t.w);
-        prop_assert!(
-            (after - before - d).abs() < 1e-9 * before.abs().max(1.0),
-            "{mv:?}: {} vs {d}",
-            after - before
-        );
+        prop_assert!((after - before - d).abs() < 1e-9 * before.abs().max(1.0), "{mv:?}: {} vs {d}", after - before);
         let mut sorted = t.w[..len - 1].to_vec();
         sorted.sort();
-        prop_assert!(
-            sorted.iter().enumerate().all(|(i, &v)| v as usize == i),
-            "walk is no longer a permutation"
-        );
+        prop_assert!(sorted.iter().enumerate().all(|(i, &v)| v as usize == i), "walk is no longer a permutation");
         for (p, &v) in t.w[..len - 1].iter().enumerate() {
             prop_assert_eq!(t.pos[v as usize] as usize, p);
         }
@@ -113,15 +97,9 @@ fn naive_nn(m: &phasetsp::matrix::CostMatrix, start: u32, tol: f64) -> (Vec<u32>
     let mut sizes = Vec::new();
     let mut cur = start as usize;
     for _ in 1..n {
-        let cmin = (0..n)
-            .filter(|&j| !seen[j])
-            .map(|j| m.get(cur, j))
-            .fold(f64::INFINITY, f64::min);
-        let tie: Vec<usize> = (0..n)
-            .filter(|&j| {
-                !seen[j] && (m.get(cur, j) == cmin || (m.get(cur, j) - cmin).abs() < tol * cmin)
-            })
-            .collect();
+        let cmin = (0..n).filter(|&j| !seen[j]).map(|j| m.get(cur, j)).fold(f64::INFINITY, f64::min);
+        let tie: Vec<usize> =
+            (0..n).filter(|&j| !seen[j] && (m.get(cur, j) == cmin || (m.get(cur, j) - cmin).abs() < tol * cmin)).collect();
         sizes.push(tie.len());
         cur = tie[0];
         seen[cur] = true;
@@ -138,38 +116,20 @@ fn nearest_neighbour_matches_a_naive_reference() {
         let distinct = random_matrix(25, 1_000_000_007, seed);
         let mut hist = Vec::new();
         let (want, _) = naive_nn(&distinct, 3, 0.0);
-        let got = nearest::run_from(
-            &distinct,
-            3,
-            0.0,
-            &mut phasetsp::search::task_rng(1, 0),
-            &mut hist,
-        );
+        let got = nearest::run_from(&distinct, 3, 0.0, &mut phasetsp::search::task_rng(1, 0), &mut hist);
         assert_eq!(got, want);
         // With ties: every step picks a member of the naive tie set, and sizes add up.
         let mut hist = Vec::new();
-        let got = nearest::run_from(
-            &m,
-            0,
-            0.1,
-            &mut phasetsp::search::task_rng(seed, 0),
-            &mut hist,
-        );
+        let got = nearest::run_from(&m, 0, 0.1, &mut phasetsp::search::task_rng(seed, 0), &mut hist);
         path::validate(&got, 25).unwrap();
         let mut seen = [false; 25];
         seen[0] = true;
         let mut expect_hist = vec![0u64; 26];
         for w in got.windows(2) {
             let (cur, nxt) = (w[0] as usize, w[1] as usize);
-            let cmin = (0..25)
-                .filter(|&j| !seen[j])
-                .map(|j| m.get(cur, j))
-                .fold(f64::INFINITY, f64::min);
-            let tie: Vec<usize> = (0..25)
-                .filter(|&j| {
-                    !seen[j] && (m.get(cur, j) == cmin || (m.get(cur, j) - cmin).abs() < 0.1 * cmin)
-                })
-                .collect();
+            let cmin = (0..25).filter(|&j| !seen[j]).map(|j| m.get(cur, j)).fold(f64::INFINITY, f64::min);
+            let tie: Vec<usize> =
+                (0..25).filter(|&j| !seen[j] && (m.get(cur, j) == cmin || (m.get(cur, j) - cmin).abs() < 0.1 * cmin)).collect();
             assert!(tie.contains(&nxt));
             expect_hist[tie.len()] += 1;
             seen[nxt] = true;
@@ -181,42 +141,21 @@ fn nearest_neighbour_matches_a_naive_reference() {
 
 #[test]
 fn published_6d_nearest_neighbour_and_sampling_numbers() {
-    let opt = Options {
-        runs: Some(10),
-        ..Options::default()
-    };
+    let opt = Options { runs: Some(10), ..Options::default() };
     let t = grid(6, 3, GridKind::Rect, Model::Paper, CostKind::Time);
     let r = run(&t, Objective::Path, Method::Nn, &opt).unwrap();
     let rs = r.runs.unwrap();
     assert!((1005.0..=1016.0).contains(&rs.min), "time best {}", rs.min);
-    assert!(
-        (1012.0..=1023.0).contains(&rs.mean),
-        "time mean {}",
-        rs.mean
-    );
+    assert!((1012.0..=1023.0).contains(&rs.mean), "time mean {}", rs.mean);
     let e = grid(6, 3, GridKind::Rect, Model::Paper, CostKind::Energy);
     let r = run(&e, Objective::Path, Method::Nn, &opt).unwrap();
     let rs = r.runs.unwrap();
-    assert!(
-        (3390.0..=3425.0).contains(&rs.mean),
-        "energy mean {}",
-        rs.mean
-    );
+    assert!((3390.0..=3425.0).contains(&rs.mean), "energy mean {}", rs.mean);
     // Sampling: mean of a random path = (n - 1) x mean arc; 20,000 samples, 5 standard errors.
-    let sopt = Options {
-        samples: 20_000,
-        ..Options::default()
-    };
+    let sopt = Options { samples: 20_000, ..Options::default() };
     for (m, mean, sd) in [(&t, 2245.4, 16.6), (&e, 9411.6, 121.0)] {
-        let s = run(m, Objective::Path, Method::Sample, &sopt)
-            .unwrap()
-            .distribution
-            .unwrap();
-        assert!(
-            (s.mean - mean).abs() < 5.0 * sd / (20_000f64).sqrt() + 0.1,
-            "{} vs {mean}",
-            s.mean
-        );
+        let s = run(m, Objective::Path, Method::Sample, &sopt).unwrap().distribution.unwrap();
+        assert!((s.mean - mean).abs() < 5.0 * sd / (20_000f64).sqrt() + 0.1, "{} vs {mean}", s.mean);
         assert!((s.sd / sd - 1.0).abs() < 0.1, "sd {} vs {sd}", s.sd);
     }
 }
@@ -225,10 +164,7 @@ fn published_6d_nearest_neighbour_and_sampling_numbers() {
 fn same_seed_same_result_on_one_and_two_threads() {
     let m = grid(6, 3, GridKind::Rect, Model::Exact, CostKind::Energy);
     let go = |threads: usize, method: Method| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let opt = Options {
                 runs: Some(if method == Method::Nn { 40 } else { 3 }),
@@ -238,12 +174,7 @@ fn same_seed_same_result_on_one_and_two_threads() {
                 ..Options::default()
             };
             let r = run(&m, Objective::Path, method, &opt).unwrap();
-            (
-                r.cost,
-                r.path,
-                r.run_costs,
-                r.distribution.map(|d| (d.mean, d.histogram.counts)),
-            )
+            (r.cost, r.path, r.run_costs, r.distribution.map(|d| (d.mean, d.histogram.counts)))
         })
     };
     for method in [Method::Nn, Method::Sample, Method::Ils, Method::OrOpt] {
@@ -256,16 +187,8 @@ fn heuristics_against_brute_force_on_small_instances() {
     for seed in 0..12 {
         for obj in [Objective::Path, Objective::Tour] {
             let m = random_matrix(8, if seed % 2 == 0 { 5 } else { 1000 }, seed);
-            let best = run(&m, obj, Method::Brute, &Options::default())
-                .unwrap()
-                .cost;
-            for method in [
-                Method::Nn,
-                Method::Sample,
-                Method::TwoOpt,
-                Method::OrOpt,
-                Method::Ils,
-            ] {
+            let best = run(&m, obj, Method::Brute, &Options::default()).unwrap().cost;
+            for method in [Method::Nn, Method::Sample, Method::TwoOpt, Method::OrOpt, Method::Ils] {
                 for start in [Start::Nn, Start::Random] {
                     let opt = Options {
                         seed,
@@ -280,10 +203,7 @@ fn heuristics_against_brute_force_on_small_instances() {
                     assert!((path::cost(&m, obj, &r.path) - r.cost).abs() < 1e-9);
                     assert!(r.cost >= best - 1e-9, "{method:?} beat the optimum");
                     if method == Method::Ils {
-                        assert!(
-                            (r.cost - best).abs() < 1e-9,
-                            "ILS missed the optimum on n = 8 ({obj:?}, seed {seed})"
-                        );
+                        assert!((r.cost - best).abs() < 1e-9, "ILS missed the optimum on n = 8 ({obj:?}, seed {seed})");
                     }
                 }
             }
@@ -297,11 +217,7 @@ fn improvement_never_worsens_the_given_start() {
     let start: Vec<u32> = (0..16).rev().collect();
     let c0 = path::cost(&m, Objective::Path, &start);
     for method in [Method::TwoOpt, Method::OrOpt, Method::Ils] {
-        let opt = Options {
-            start: Start::Given(start.clone()),
-            iterations: Some(200),
-            ..Options::default()
-        };
+        let opt = Options { start: Start::Given(start.clone()), iterations: Some(200), ..Options::default() };
         let r = run(&m, Objective::Path, method, &opt).unwrap();
         assert!(r.cost <= c0 + 1e-12, "{method:?}");
     }

@@ -10,11 +10,8 @@ fn data() -> PathBuf {
 }
 
 fn files() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(data())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "atsp"))
-        .collect();
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(data()).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "atsp")).collect();
     v.sort();
     v
 }
@@ -27,15 +24,7 @@ fn round_trip_every_instance() {
     for f in files() {
         let a = tsplib::read(&f).unwrap();
         let name = f.file_stem().unwrap().to_string_lossy().to_string();
-        let dim: usize = optima
-            .lines()
-            .find(|l| l.starts_with(&format!("{name}\t")))
-            .unwrap()
-            .split('\t')
-            .nth(1)
-            .unwrap()
-            .parse()
-            .unwrap();
+        let dim: usize = optima.lines().find(|l| l.starts_with(&format!("{name}\t"))).unwrap().split('\t').nth(1).unwrap().parse().unwrap();
         assert_eq!(a.matrix.n(), dim, "{name}");
         let out = dir.path().join(format!("{name}.atsp"));
         tsplib::write(&a.matrix, &a.name, None, &out).unwrap();
@@ -53,12 +42,7 @@ fn float_matrices_round_trip_exactly() {
     use phasetsp::cost::*;
     use phasetsp::space::*;
     let p = Points::grid(2, 3, GridKind::Rect, 0, None).unwrap();
-    let m = phasetsp::matrix::build::build(
-        &p,
-        &CostSpec::new(Model::Exact, CostKind::Energy, 2.0).unwrap(),
-        None,
-    )
-    .unwrap();
+    let m = phasetsp::matrix::build::build(&p, &CostSpec::new(Model::Exact, CostKind::Energy, 2.0).unwrap(), None).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("e.atsp");
     tsplib::write(&m, "e", None, &f).unwrap();
@@ -82,10 +66,7 @@ fn malformed_files_are_rejected_with_a_reason() {
         (SMALL.replace("DIMENSION: 3", "DIMENSION: 4"), "needs 16"),
         (SMALL.replace("DIMENSION: 3", "DIMENSION: x"), "DIMENSION"),
         (SMALL.replace("DIMENSION: 3\n", ""), "missing DIMENSION"),
-        (
-            SMALL.replace("EDGE_WEIGHT_SECTION\n", ""),
-            "EDGE_WEIGHT_SECTION",
-        ),
+        (SMALL.replace("EDGE_WEIGHT_SECTION\n", ""), "EDGE_WEIGHT_SECTION"),
         (SMALL.replace("5 6", "5 abc"), "not a number"),
         (SMALL.replace("5 6", "5 nan"), "not finite"),
         (SMALL.replace("5 6", "5 inf"), "not finite"),

@@ -41,40 +41,18 @@ impl Prefix {
 /// Reversing `w[i..=j]` (`1 <= i < j <= len-2`).
 #[inline(always)]
 pub fn two_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize) -> f64 {
-    let (a, b, d, e) = (
-        w[i - 1] as usize,
-        w[i] as usize,
-        w[j] as usize,
-        w[j + 1] as usize,
-    );
+    let (a, b, d, e) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
     c.c(a, d) + c.c(b, e) - c.c(a, b) - c.c(d, e) + pre.reversal_gain(i, j)
 }
 
 /// Moving `w[i..=j]` (`1 <= i <= j <= len-2`) to sit between `w[k]` and `w[k+1]`, where
 /// `k < i-1` or `k > j`; `rev` inserts it reversed.
 #[inline(always)]
-pub fn or_opt<C: ArcCost>(
-    c: &C,
-    w: &[u32],
-    pre: &Prefix,
-    i: usize,
-    j: usize,
-    k: usize,
-    rev: bool,
-) -> f64 {
-    let (p, s0, s1, q) = (
-        w[i - 1] as usize,
-        w[i] as usize,
-        w[j] as usize,
-        w[j + 1] as usize,
-    );
+pub fn or_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize, k: usize, rev: bool) -> f64 {
+    let (p, s0, s1, q) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
     let (x, y) = (w[k] as usize, w[k + 1] as usize);
     let removed = c.c(p, s0) + c.c(s1, q) + c.c(x, y);
-    let (head, tail, inner) = if rev {
-        (s1, s0, pre.reversal_gain(i, j))
-    } else {
-        (s0, s1, 0.0)
-    };
+    let (head, tail, inner) = if rev { (s1, s0, pre.reversal_gain(i, j)) } else { (s0, s1, 0.0) };
     c.c(p, q) + c.c(x, head) + c.c(tail, y) + inner - removed
 }
 
@@ -98,11 +76,7 @@ pub fn exchange<C: ArcCost>(c: &C, w: &[u32], p: usize, q: usize) -> f64 {
         // a x y e -> a y x e
         c.c(a, y) + c.c(y, x) + c.c(x, e) - c.c(a, x) - c.c(x, y) - c.c(y, e)
     } else {
-        c.c(a, y) + c.c(y, b) + c.c(d, x) + c.c(x, e)
-            - c.c(a, x)
-            - c.c(x, b)
-            - c.c(d, y)
-            - c.c(y, e)
+        c.c(a, y) + c.c(y, b) + c.c(d, x) + c.c(x, e) - c.c(a, x) - c.c(x, b) - c.c(d, y) - c.c(y, e)
     }
 }
 
@@ -112,9 +86,7 @@ mod tests {
     use crate::path_cost::{walk_cost, Dense};
 
     fn inst(n: usize) -> Vec<f64> {
-        (0..n * n)
-            .map(|k| ((k * 2654435761usize) % 1000) as f64 / 10.0)
-            .collect()
+        (0..n * n).map(|k| ((k * 2654435761usize) % 1000) as f64 / 10.0).collect()
     }
 
     #[test]

@@ -6,15 +6,7 @@
 /// (`depth >= 1`), whose cost so far is `cost`. `close` adds the arc back to `perm[0]`
 /// (closed tours). `leaf(cost, perm)` sees each complete ordering; `perm` is restored on return.
 #[inline]
-pub fn enumerate<F: FnMut(f64, &[u32])>(
-    c: &[f64],
-    n: usize,
-    perm: &mut [u32],
-    depth: usize,
-    cost: f64,
-    close: bool,
-    leaf: &mut F,
-) {
+pub fn enumerate<F: FnMut(f64, &[u32])>(c: &[f64], n: usize, perm: &mut [u32], depth: usize, cost: f64, close: bool, leaf: &mut F) {
     let len = perm.len();
     debug_assert!(depth >= 1 && depth <= len);
     let at = |i: u32, j: u32| c[i as usize * n + j as usize];
@@ -76,11 +68,7 @@ mod tests {
             seen.clear();
             let mut perm: Vec<u32> = (0..n as u32).collect();
             enumerate(&c, n, &mut perm, 1, 0.0, close, &mut |s, p| {
-                let want = if close {
-                    tour_cost(&c, n, p)
-                } else {
-                    path_cost(&c, n, p)
-                };
+                let want = if close { tour_cost(&c, n, p) } else { path_cost(&c, n, p) };
                 assert!((s - want).abs() < 1e-9);
                 assert!(seen.insert(p.to_vec()));
             });

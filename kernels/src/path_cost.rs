@@ -73,9 +73,7 @@ pub fn path_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
 #[inline]
 pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
     match (order.first(), order.last()) {
-        (Some(&f), Some(&l)) if order.len() > 1 => {
-            path_cost(c, n, order) + c[l as usize * n + f as usize]
-        }
+        (Some(&f), Some(&l)) if order.len() > 1 => path_cost(c, n, order) + c[l as usize * n + f as usize],
         _ => 0.0,
     }
 }
@@ -83,9 +81,7 @@ pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
 /// Cost of a closed walk `w` (with `w[0] == w[len-1]`, or any sequence) under an [`ArcCost`].
 #[inline]
 pub fn walk_cost<C: ArcCost>(c: &C, w: &[u32]) -> f64 {
-    w.windows(2)
-        .map(|p| c.c(p[0] as usize, p[1] as usize))
-        .sum()
+    w.windows(2).map(|p| c.c(p[0] as usize, p[1] as usize)).sum()
 }
 
 #[cfg(test)]

@@ -21,16 +21,8 @@ struct Window {
 fn window(c: f64, d: f64, amax: f64) -> Window {
     debug_assert!(c >= 0.0);
     if c == 0.0 {
-        let top = if d == 0.0 {
-            f64::INFINITY
-        } else {
-            amax / d.abs()
-        };
-        return Window {
-            lo: top,
-            hi: top,
-            top,
-        };
+        let top = if d == 0.0 { f64::INFINITY } else { amax / d.abs() };
+        return Window { lo: top, hi: top, top };
     }
     // Positive root of c u^2 + d u = amax, in the cancellation-free form.
     let top = 2.0 * amax / (d + (d * d + 4.0 * c * amax).sqrt());
@@ -42,11 +34,7 @@ fn window(c: f64, d: f64, amax: f64) -> Window {
         let hi = (-d + s) / (2.0 * c);
         Window { lo, hi, top }
     } else {
-        Window {
-            lo: top,
-            hi: top,
-            top,
-        }
+        Window { lo: top, hi: top, top }
     }
 }
 
@@ -80,11 +68,7 @@ pub const MAX_AXES: usize = 16;
 #[inline]
 pub fn exact_min_time(p: &[f64], q: &[f64], k: usize, amax: f64) -> f64 {
     debug_assert!(k <= MAX_AXES);
-    let mut ws = [Window {
-        lo: 0.0,
-        hi: 0.0,
-        top: 0.0,
-    }; 2 * MAX_AXES];
+    let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 2 * MAX_AXES];
     for a in 0..k {
         let dx = q[a] - p[a];
         let (vi, vj) = (p[k + a], q[k + a]);
@@ -155,19 +139,9 @@ pub struct PaperSchedule {
 
 impl PaperSchedule {
     /// 2D experiments: (0.2, 1.1, 0.9, 1.02).
-    pub const TWO_D: PaperSchedule = PaperSchedule {
-        dt0: 0.2,
-        up: 1.1,
-        back: 0.9,
-        fine: 1.02,
-    };
+    pub const TWO_D: PaperSchedule = PaperSchedule { dt0: 0.2, up: 1.1, back: 0.9, fine: 1.02 };
     /// 6D experiments: (1.5, 1.10, 0.9, 1.04).
-    pub const SIX_D: PaperSchedule = PaperSchedule {
-        dt0: 1.5,
-        up: 1.10,
-        back: 0.9,
-        fine: 1.04,
-    };
+    pub const SIX_D: PaperSchedule = PaperSchedule { dt0: 1.5, up: 1.10, back: 0.9, fine: 1.04 };
 }
 
 /// Cubic coefficients `(a2, a3)` in the published code's arithmetic.
@@ -215,11 +189,7 @@ pub fn paper_energy_2d(p: &[f64], q: &[f64], dt: f64) -> f64 {
     let (a2, a3) = paper_coeffs(p[0], p[1], q[0], q[1], dt);
     let mut c = 0.0;
     for i in 0..=20u32 {
-        let t = if i == 20 {
-            dt
-        } else {
-            dt * f64::from(i) / 20.0
-        };
+        let t = if i == 20 { dt } else { dt * f64::from(i) / 20.0 };
         let a = 2.0 * a2 + 6.0 * a3 * t;
         c += dt * a * a / 21.0;
     }

@@ -65,10 +65,7 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
     if ncomp == 0 {
         let mut parent = inn;
         parent[root] = root;
-        let cost = (0..n)
-            .filter(|&v| v != root)
-            .map(|v| c[parent[v] * n + v])
-            .sum();
+        let cost = (0..n).filter(|&v| v != root).map(|v| c[parent[v] * n + v]).sum();
         return Some((cost, parent));
     }
     for v in 0..n {
@@ -87,11 +84,7 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
             if a == b || v == root || !c[u * n + v].is_finite() {
                 continue;
             }
-            let w = if in_cycle[v] {
-                c[u * n + v] - c[inn[v] * n + v]
-            } else {
-                c[u * n + v]
-            };
+            let w = if in_cycle[v] { c[u * n + v] - c[inn[v] * n + v] } else { c[u * n + v] };
             if w < cc[a * m + b] {
                 cc[a * m + b] = w;
                 arg[a * m + b] = (u, v);
@@ -108,22 +101,13 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
         let (u, v) = arg[sub[b] * m + b];
         parent[v] = u;
     }
-    let cost = (0..n)
-        .filter(|&v| v != root)
-        .map(|v| c[parent[v] * n + v])
-        .sum();
+    let cost = (0..n).filter(|&v| v != root).map(|v| c[parent[v] * n + v]).sum();
     Some((cost, parent))
 }
 
 /// Best Lagrangian bound found by subgradient ascent on the tour matrix `w` (`n x n`,
 /// diagonal `+inf`), started from the assignment solution's duals-free point `pi = 0`.
-pub fn lagrangian_bound(
-    n: usize,
-    w: &[f64],
-    ap: &Assignment,
-    t0: Instant,
-    budget: Duration,
-) -> f64 {
+pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budget: Duration) -> f64 {
     if n < 2 {
         return 0.0;
     }
@@ -253,9 +237,7 @@ mod tests {
             for _ in 0..40 {
                 let c: Vec<f64> = (0..n * n)
                     .map(|k| {
-                        s = s
-                            .wrapping_mul(6364136223846793005)
-                            .wrapping_add(1442695040888963407);
+                        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                         if k % (n + 1) == 0 {
                             f64::INFINITY
                         } else {

@@ -120,9 +120,7 @@ impl Assignment {
 
     /// Total cost of the assignment in `c`.
     pub fn cost(&self, c: &[f64]) -> f64 {
-        (1..=self.n)
-            .map(|j| c[(self.p[j] - 1) * self.n + j - 1])
-            .sum()
+        (1..=self.n).map(|j| c[(self.p[j] - 1) * self.n + j - 1]).sum()
     }
 }
 

@@ -41,13 +41,8 @@ pub struct Bounds {
 pub fn bounds(m: &CostMatrix, obj: Objective) -> crate::Result<Bounds> {
     let t0 = std::time::Instant::now();
     let (n, w) = tour_matrix(m, obj);
-    let ap = assignment::Assignment::solve(n, &w)
-        .ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
+    let ap = assignment::Assignment::solve(n, &w).ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);
     let lagrangian = arborescence::lagrangian_bound(n, &w, &ap, t0, arborescence::BUDGET);
-    Ok(Bounds {
-        assignment,
-        lagrangian,
-        seconds: t0.elapsed().as_secs_f64(),
-    })
+    Ok(Bounds { assignment, lagrangian, seconds: t0.elapsed().as_secs_f64() })
 }

@@ -52,17 +52,9 @@ pub struct InstanceArgs {
 }
 
 fn parse_range(s: &str) -> std::result::Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("{s:?}: expected LO:HI"))?;
-    let lo: f64 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("{a:?} is not a number"))?;
-    let hi: f64 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("{b:?} is not a number"))?;
+    let (a, b) = s.split_once(':').ok_or_else(|| format!("{s:?}: expected LO:HI"))?;
+    let lo: f64 = a.trim().parse().map_err(|_| format!("{a:?} is not a number"))?;
+    let hi: f64 = b.trim().parse().map_err(|_| format!("{b:?} is not a number"))?;
     Ok((lo, hi))
 }
 
@@ -117,24 +109,13 @@ impl InstanceArgs {
         if let Some(t) = &self.tsplib {
             let tl = tsplib::read(t)?;
             let id = tl.matrix.meta.instance_id.clone();
-            return Ok(Instance {
-                name: tl.name,
-                id,
-                points: None,
-                matrix: tl.matrix,
-                default_objective: Objective::Tour,
-                spec: None,
-            });
+            return Ok(Instance { name: tl.name, id, points: None, matrix: tl.matrix, default_objective: Objective::Tour, spec: None });
         }
         if let Some(f) = &self.matrix {
             let m = file::load(f)?;
             let id = m.meta.instance_id.clone();
             let spec = match (m.meta.model, m.meta.cost) {
-                (Some(model), Some(cost)) => Some(CostSpec {
-                    model,
-                    cost,
-                    amax: m.meta.amax,
-                }),
+                (Some(model), Some(cost)) => Some(CostSpec { model, cost, amax: m.meta.amax }),
                 _ => None,
             };
             return Ok(Instance {
@@ -147,9 +128,7 @@ impl InstanceArgs {
             });
         }
         let spec = self.spec()?;
-        let (name, pts) = self
-            .points()?
-            .ok_or_else(|| Error::invalid("instance", "no instance given"))?;
+        let (name, pts) = self.points()?.ok_or_else(|| Error::invalid("instance", "no instance given"))?;
         let matrix = build::build(&pts, &spec, self.limit())?;
         Ok(Instance {
             name: format!("{name} {}", spec.label()),

@@ -11,9 +11,7 @@ use crate::error::{Error, Result};
 use phasetsp_kernels::trajectory as tj;
 
 /// Which physics computes an arc.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Model {
     /// True minimum time (closed form) and exact energy integral.
@@ -23,9 +21,7 @@ pub enum Model {
 }
 
 /// What an arc costs.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum CostKind {
     /// Duration T.
@@ -49,10 +45,7 @@ impl CostSpec {
     /// Validates `amax` (finite and > 0).
     pub fn new(model: Model, cost: CostKind, amax: f64) -> Result<CostSpec> {
         if !(amax.is_finite() && amax > 0.0) {
-            return Err(Error::invalid(
-                "amax",
-                format!("{amax}: must be finite and > 0"),
-            ));
+            return Err(Error::invalid("amax", format!("{amax}: must be finite and > 0")));
         }
         Ok(CostSpec { model, cost, amax })
     }
@@ -74,19 +67,11 @@ impl CostSpec {
         match self.model {
             Model::Exact => {
                 let t = tj::exact_min_time(p, q, k, self.amax);
-                let e = if self.cost == CostKind::Energy {
-                    tj::exact_energy(p, q, k, t)
-                } else {
-                    0.0
-                };
+                let e = if self.cost == CostKind::Energy { tj::exact_energy(p, q, k, t) } else { 0.0 };
                 (t, e)
             }
             Model::Paper => {
-                let sched = if k == 1 {
-                    tj::PaperSchedule::TWO_D
-                } else {
-                    tj::PaperSchedule::SIX_D
-                };
+                let sched = if k == 1 { tj::PaperSchedule::TWO_D } else { tj::PaperSchedule::SIX_D };
                 let t = tj::paper_time(p, q, k, self.amax, sched);
                 let e = match (self.cost, k) {
                     (CostKind::Time, _) => 0.0,

@@ -72,13 +72,7 @@ pub struct Comparison {
 }
 
 /// Runs every method with the same budget; `sample` is added if missing (it is the reference).
-pub fn compare(
-    m: &CostMatrix,
-    obj: Objective,
-    methods: &[Method],
-    budget: Budget,
-    base: &Options,
-) -> Result<Comparison> {
+pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budget, base: &Options) -> Result<Comparison> {
     if methods.is_empty() {
         return Err(Error::invalid("methods", "name at least one method"));
     }
@@ -113,11 +107,7 @@ pub fn compare(
             }
         }
         let r = search::run(m, obj, method, &opt)?;
-        let costs = if r.run_costs.is_empty() {
-            vec![r.cost]
-        } else {
-            r.run_costs.clone()
-        };
+        let costs = if r.run_costs.is_empty() { vec![r.cost] } else { r.run_costs.clone() };
         let stats = r.runs.clone().unwrap_or_else(|| RunStats::of(&costs));
         rows.push(Row {
             method: method.name().to_string(),
@@ -137,19 +127,11 @@ pub fn compare(
             costs,
         });
     }
-    let s = rows
-        .iter()
-        .find(|r| r.method == "sample")
-        .cloned()
-        .expect("sample row");
+    let s = rows.iter().find(|r| r.method == "sample").cloned().expect("sample row");
     for r in rows.iter_mut().filter(|r| r.method != "sample") {
         score(r, &s);
     }
-    Ok(Comparison {
-        budget,
-        seed: base.seed,
-        rows,
-    })
+    Ok(Comparison { budget, seed: base.seed, rows })
 }
 
 /// Fills the Z statistics of `r` against the sampling row `s`.
@@ -179,9 +161,7 @@ pub fn markdown(c: &Comparison) -> String {
         },
         c.seed
     ));
-    s.push_str(
-        "| method | count | mean | min | max | sd | Z | Z' | Z'' | P_c | P_ln | seconds |\n",
-    );
+    s.push_str("| method | count | mean | min | max | sd | Z | Z' | Z'' | P_c | P_ln | seconds |\n");
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for r in &c.rows {
         s.push_str(&format!(

@@ -37,38 +37,21 @@ pub fn read(path: &Path) -> Result<Points> {
 
 /// Parses points CSV text; `path` is only used in messages.
 pub fn parse(text: &str, path: &Path) -> Result<Points> {
-    let err = |line: usize, msg: String| Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        msg,
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, head) = lines
-        .next()
-        .ok_or_else(|| err(1, "empty file (need a header line)".into()))?;
+    let err = |line: usize, msg: String| Error::Parse { path: path.to_path_buf(), line, msg };
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (_, head) = lines.next().ok_or_else(|| err(1, "empty file (need a header line)".into()))?;
     let m = head.split(',').count();
     if m < 2 || m % 2 != 0 {
-        return Err(err(
-            1,
-            format!("header has {m} columns: need an even number >= 2 (positions then velocities)"),
-        ));
+        return Err(err(1, format!("header has {m} columns: need an even number >= 2 (positions then velocities)")));
     }
     let mut coords = Vec::new();
     for (ln, line) in lines {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != m {
-            return Err(err(
-                ln + 1,
-                format!("{} fields, header has {m}", fields.len()),
-            ));
+            return Err(err(ln + 1, format!("{} fields, header has {m}", fields.len())));
         }
         for f in fields {
-            let v: f64 = f
-                .parse()
-                .map_err(|_| err(ln + 1, format!("{f:?} is not a number")))?;
+            let v: f64 = f.parse().map_err(|_| err(ln + 1, format!("{f:?} is not a number")))?;
             if !v.is_finite() {
                 return Err(err(ln + 1, format!("{f:?} is not finite")));
             }

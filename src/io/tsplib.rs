@@ -36,15 +36,8 @@ pub fn read(path: &Path) -> Result<Tsplib> {
 
 /// Parses TSPLIB text; `path` is only used in messages.
 pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
-    let err = |line: usize, msg: String| Error::Parse {
-        path: path.to_path_buf(),
-        line,
-        msg,
-    };
-    let mut name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let err = |line: usize, msg: String| Error::Parse { path: path.to_path_buf(), line, msg };
+    let mut name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let mut dim: Option<usize> = None;
     let mut ewt: Option<String> = None;
     let mut ewf: Option<String> = None;
@@ -64,24 +57,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             "TYPE" => {
                 let t = value.to_ascii_uppercase();
                 if t != "ATSP" && t != "TSP" {
-                    return Err(err(
-                        ln + 1,
-                        format!("TYPE {value} is not supported (ATSP or TSP)"),
-                    ));
+                    return Err(err(ln + 1, format!("TYPE {value} is not supported (ATSP or TSP)")));
                 }
             }
             "DIMENSION" => {
-                let d: usize = value.parse().map_err(|_| {
-                    err(
-                        ln + 1,
-                        format!("DIMENSION {value:?} is not a positive integer"),
-                    )
-                })?;
+                let d: usize = value.parse().map_err(|_| err(ln + 1, format!("DIMENSION {value:?} is not a positive integer")))?;
                 if d == 0 || d > MAX_DIMENSION {
-                    return Err(err(
-                        ln + 1,
-                        format!("DIMENSION {d} must be in 1..={MAX_DIMENSION}"),
-                    ));
+                    return Err(err(ln + 1, format!("DIMENSION {d} must be in 1..={MAX_DIMENSION}")));
                 }
                 dim = Some(d);
             }
@@ -94,32 +76,17 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             "EOF" => break,
             "COMMENT" | "CAPACITY" | "DISPLAY_DATA_TYPE" | "NODE_COORD_TYPE" => {}
             _ if key.starts_with(|c: char| c.is_ascii_digit() || c == '-') => {
-                return Err(err(
-                    ln + 1,
-                    "weights found before EDGE_WEIGHT_SECTION (missing section header?)".into(),
-                ))
+                return Err(err(ln + 1, "weights found before EDGE_WEIGHT_SECTION (missing section header?)".into()))
             }
             _ => return Err(err(ln + 1, format!("unknown keyword {key:?}"))),
         }
     }
     let n = dim.ok_or_else(|| err(0, "missing DIMENSION".into()))?;
     if ewt.as_deref() != Some("EXPLICIT") {
-        return Err(err(
-            0,
-            format!(
-                "EDGE_WEIGHT_TYPE {:?} is not supported (EXPLICIT only)",
-                ewt.unwrap_or_default()
-            ),
-        ));
+        return Err(err(0, format!("EDGE_WEIGHT_TYPE {:?} is not supported (EXPLICIT only)", ewt.unwrap_or_default())));
     }
     if ewf.as_deref() != Some("FULL_MATRIX") {
-        return Err(err(
-            0,
-            format!(
-                "EDGE_WEIGHT_FORMAT {:?} is not supported (FULL_MATRIX only)",
-                ewf.unwrap_or_default()
-            ),
-        ));
+        return Err(err(0, format!("EDGE_WEIGHT_FORMAT {:?} is not supported (FULL_MATRIX only)", ewf.unwrap_or_default())));
     }
     let start = section_line.ok_or_else(|| err(0, "missing EDGE_WEIGHT_SECTION".into()))?;
     let want = n * n;
@@ -132,14 +99,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 break 'outer;
             }
             if data.len() == want {
-                return Err(err(
-                    ln + 1,
-                    format!("more than DIMENSION^2 = {want} weights (found {tok:?})"),
-                ));
+                return Err(err(ln + 1, format!("more than DIMENSION^2 = {want} weights (found {tok:?})")));
             }
-            let v: f64 = tok
-                .parse()
-                .map_err(|_| err(ln + 1, format!("weight {tok:?} is not a number")))?;
+            let v: f64 = tok.parse().map_err(|_| err(ln + 1, format!("weight {tok:?} is not a number")))?;
             if !v.is_finite() {
                 return Err(err(ln + 1, format!("weight {tok:?} is not finite")));
             }
@@ -173,20 +135,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
 pub fn write(m: &CostMatrix, name: &str, scale: Option<f64>, path: &Path) -> Result<()> {
     if let Some(s) = scale {
         if !(s.is_finite() && s > 0.0) {
-            return Err(Error::invalid(
-                "scale",
-                format!("{s}: must be finite and > 0"),
-            ));
+            return Err(Error::invalid("scale", format!("{s}: must be finite and > 0")));
         }
     }
     let n = m.n();
     let integral = scale.is_some() || m.data().iter().all(|v| v.fract() == 0.0 && v.abs() < 1e15);
     let max = m.data().iter().fold(0.0f64, |a, &b| a.max(b.abs())) * scale.unwrap_or(1.0);
-    let diag = if max < 9_999_999.0 {
-        9_999_999.0
-    } else {
-        (max * 10.0).ceil()
-    };
+    let diag = if max < 9_999_999.0 { 9_999_999.0 } else { (max * 10.0).ceil() };
     write_atomic(path, |w| {
         writeln!(w, "NAME: {name}")?;
         writeln!(w, "TYPE: ATSP")?;
@@ -194,9 +149,7 @@ pub fn write(m: &CostMatrix, name: &str, scale: Option<f64>, path: &Path) -> Res
             w,
             "COMMENT: written by phasetsp; instance {}{}",
             m.meta.instance_id,
-            scale
-                .map(|s| format!("; costs scaled by {s} and rounded"))
-                .unwrap_or_default()
+            scale.map(|s| format!("; costs scaled by {s} and rounded")).unwrap_or_default()
         )?;
         writeln!(w, "DIMENSION: {n}")?;
         writeln!(w, "EDGE_WEIGHT_TYPE: EXPLICIT")?;
@@ -208,11 +161,7 @@ pub fn write(m: &CostMatrix, name: &str, scale: Option<f64>, path: &Path) -> Res
                 if j > 0 {
                     line.push(' ');
                 }
-                let v = if i == j {
-                    diag
-                } else {
-                    m.get(i, j) * scale.unwrap_or(1.0)
-                };
+                let v = if i == j { diag } else { m.get(i, j) * scale.unwrap_or(1.0) };
                 if integral {
                     line.push_str(&format!("{}", v.round() as i64));
                 } else {

@@ -27,12 +27,7 @@ pub struct MatrixMeta {
 impl MatrixMeta {
     /// Metadata for a matrix that did not come from points (TSPLIB, user data).
     pub fn external(id: &str) -> MatrixMeta {
-        MatrixMeta {
-            model: None,
-            cost: None,
-            amax: 0.0,
-            instance_id: id.to_string(),
-        }
+        MatrixMeta { model: None, cost: None, amax: 0.0, instance_id: id.to_string() }
     }
 }
 
@@ -51,10 +46,7 @@ pub struct CostMatrix {
 
 impl std::fmt::Debug for CostMatrix {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("CostMatrix")
-            .field("n", &self.n)
-            .field("meta", &self.meta)
-            .finish()
+        f.debug_struct("CostMatrix").field("n", &self.n).field("meta", &self.meta).finish()
     }
 }
 
@@ -62,33 +54,17 @@ impl CostMatrix {
     /// Wraps `n * n` values; rejects NaN and infinite entries off the diagonal.
     pub fn from_vec(n: usize, mut data: Vec<f64>, meta: MatrixMeta) -> Result<CostMatrix> {
         if data.len() != n * n {
-            return Err(Error::invalid(
-                "matrix",
-                format!("{} values for n = {n}", data.len()),
-            ));
+            return Err(Error::invalid("matrix", format!("{} values for n = {n}", data.len())));
         }
         for i in 0..n {
             data[i * n + i] = 0.0;
         }
         check_finite(&data, n)?;
-        Ok(CostMatrix {
-            n,
-            storage: Storage::Owned(data),
-            meta,
-        })
+        Ok(CostMatrix { n, storage: Storage::Owned(data), meta })
     }
 
-    pub(crate) fn from_map(
-        n: usize,
-        map: memmap2::Mmap,
-        offset: usize,
-        meta: MatrixMeta,
-    ) -> Result<CostMatrix> {
-        let m = CostMatrix {
-            n,
-            storage: Storage::Mapped { map, offset },
-            meta,
-        };
+    pub(crate) fn from_map(n: usize, map: memmap2::Mmap, offset: usize, meta: MatrixMeta) -> Result<CostMatrix> {
+        let m = CostMatrix { n, storage: Storage::Mapped { map, offset }, meta };
         check_finite(m.data(), n)?;
         Ok(m)
     }
@@ -128,17 +104,12 @@ fn check_finite(d: &[f64], n: usize) -> Result<()> {
     if n == 0 {
         return Ok(());
     }
-    let bad = d.par_chunks(n).enumerate().find_map_first(|(i, row)| {
-        row.iter()
-            .enumerate()
-            .find(|&(j, v)| j != i && !v.is_finite())
-            .map(|(j, v)| (i, j, *v))
-    });
+    let bad = d
+        .par_chunks(n)
+        .enumerate()
+        .find_map_first(|(i, row)| row.iter().enumerate().find(|&(j, v)| j != i && !v.is_finite()).map(|(j, v)| (i, j, *v)));
     match bad {
-        Some((i, j, v)) => Err(Error::invalid(
-            "matrix",
-            format!("entry ({i}, {j}) is {v}: costs must be finite"),
-        )),
+        Some((i, j, v)) => Err(Error::invalid("matrix", format!("entry ({i}, {j}) is {v}: costs must be finite"))),
         None => Ok(()),
     }
 }

@@ -54,11 +54,7 @@ pub fn save(m: &CostMatrix, path: &Path) -> Result<()> {
 
 /// Memory-maps a matrix file, checking its header, size and entries.
 pub fn load(path: &Path) -> Result<CostMatrix> {
-    let bad = |msg: String| Error::Parse {
-        path: path.to_path_buf(),
-        line: 0,
-        msg,
-    };
+    let bad = |msg: String| Error::Parse { path: path.to_path_buf(), line: 0, msg };
     let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     // SAFETY (of the mapping, not of Rust memory): the file must not be truncated while in use;
     // that is the documented contract of memmap2 and of this format's users.
@@ -71,19 +67,12 @@ pub fn load(path: &Path) -> Result<CostMatrix> {
         return Err(bad(format!("unsupported version {}", u32_at(8))));
     }
     if u32_at(12) != 8 {
-        return Err(bad(format!(
-            "unsupported element size {} (only f64)",
-            u32_at(12)
-        )));
+        return Err(bad(format!("unsupported element size {} (only f64)", u32_at(12))));
     }
     let n = u64::from_le_bytes(map[16..24].try_into().unwrap()) as usize;
     let want = CostMatrix::bytes_for(n).map(|b| b + HEADER as u128);
     if want != Some(map.len() as u128) {
-        return Err(bad(format!(
-            "file is {} bytes, but n = {n} needs {:?}",
-            map.len(),
-            want
-        )));
+        return Err(bad(format!("file is {} bytes, but n = {n} needs {:?}", map.len(), want)));
     }
     let model = match map[24] {
         0 => Some(Model::Exact),
@@ -96,16 +85,7 @@ pub fn load(path: &Path) -> Result<CostMatrix> {
         _ => None,
     };
     let amax = f64::from_le_bytes(map[32..40].try_into().unwrap());
-    let id: String = map[40..48]
-        .iter()
-        .take_while(|&&b| b != 0)
-        .map(|&b| b as char)
-        .collect();
-    let meta = MatrixMeta {
-        model,
-        cost,
-        amax,
-        instance_id: id,
-    };
+    let id: String = map[40..48].iter().take_while(|&&b| b != 0).map(|&b| b as char).collect();
+    let meta = MatrixMeta { model, cost, amax, instance_id: id };
     CostMatrix::from_map(n, map, HEADER, meta)
 }

@@ -56,9 +56,7 @@ pub fn stats(m: &CostMatrix, seed: u64) -> MatrixStats {
         })
         .collect::<Vec<_>>()
         .into_iter()
-        .fold((0.0, f64::INFINITY, f64::NEG_INFINITY), |a, b| {
-            (a.0 + b.0, a.1.min(b.1), a.2.max(b.2))
-        });
+        .fold((0.0, f64::INFINITY, f64::NEG_INFINITY), |a, b| (a.0 + b.0, a.1.min(b.1), a.2.max(b.2)));
     let arcs = (n * n.saturating_sub(1)) as f64;
     let (asym, asum) = (0..n)
         .into_par_iter()
@@ -106,8 +104,7 @@ pub fn stats(m: &CostMatrix, seed: u64) -> MatrixStats {
         let v: u64 = (0..chunks)
             .into_par_iter()
             .map(|t| {
-                let mut rng =
-                    Xoshiro256PlusPlus::seed_from_u64(seed ^ t.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ t.wrapping_mul(0x9E37_79B9_7F4A_7C15));
                 let mut c = 0;
                 for _ in 0..per {
                     let i = rng.gen_range(0..n);
@@ -132,13 +129,7 @@ pub fn stats(m: &CostMatrix, seed: u64) -> MatrixStats {
     };
     let mut vals: Vec<u64> = (0..n)
         .into_par_iter()
-        .flat_map_iter(|i| {
-            m.row(i)
-                .iter()
-                .enumerate()
-                .filter(move |(j, _)| *j != i)
-                .map(|(_, v)| v.to_bits())
-        })
+        .flat_map_iter(|i| m.row(i).iter().enumerate().filter(move |(j, _)| *j != i).map(|(_, v)| v.to_bits()))
         .collect();
     vals.par_sort_unstable();
     vals.dedup();

@@ -19,9 +19,7 @@ fn err(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Draws into a temporary file, then renames it into place.
 fn with_svg(
     path: &Path,
-    draw: impl FnOnce(
-        &DrawingArea<SVGBackend, plotters::coord::Shift>,
-    ) -> std::result::Result<(), Box<dyn std::error::Error>>,
+    draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> std::result::Result<(), Box<dyn std::error::Error>>,
 ) -> Result<()> {
     let mut text = String::new();
     {
@@ -38,57 +36,27 @@ fn duration(spec: &CostSpec, p: &[f64], q: &[f64]) -> f64 {
     let k = p.len() / 2;
     match spec.model {
         Model::Exact => tj::exact_min_time(p, q, k, spec.amax),
-        Model::Paper => tj::paper_time(
-            p,
-            q,
-            k,
-            spec.amax,
-            if k == 1 {
-                tj::PaperSchedule::TWO_D
-            } else {
-                tj::PaperSchedule::SIX_D
-            },
-        ),
+        Model::Paper => tj::paper_time(p, q, k, spec.amax, if k == 1 { tj::PaperSchedule::TWO_D } else { tj::PaperSchedule::SIX_D }),
     }
 }
 
 /// A path through 2D phase space: points (grey), arrows of the visiting order (red), the
 /// solved trajectories (blue curves), the start enlarged (green). For m > 2 the first axis
 /// is drawn.
-pub fn phase_path(
-    path: &Path,
-    pts: &Points,
-    order: &[u32],
-    spec: &CostSpec,
-    title: &str,
-) -> Result<()> {
+pub fn phase_path(path: &Path, pts: &Points, order: &[u32], spec: &CostSpec, title: &str) -> Result<()> {
     let k = pts.axes();
     let mut curves: Vec<Vec<(f64, f64)>> = Vec::new();
-    let (mut xmin, mut xmax, mut vmin, mut vmax) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
+    let (mut xmin, mut xmax, mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for w in order.windows(2) {
         let (p, q) = (pts.point(w[0] as usize), pts.point(w[1] as usize));
         let t = duration(spec, p, q);
         let (dx, vi, vj) = (q[0] - p[0], p[k], q[k]);
-        let (a2, a3) = if t > 0.0 {
-            (
-                (3.0 * dx - (2.0 * vi + vj) * t) / (t * t),
-                ((vi + vj) * t - 2.0 * dx) / (t * t * t),
-            )
-        } else {
-            (0.0, 0.0)
-        };
+        let (a2, a3) =
+            if t > 0.0 { ((3.0 * dx - (2.0 * vi + vj) * t) / (t * t), ((vi + vj) * t - 2.0 * dx) / (t * t * t)) } else { (0.0, 0.0) };
         let c: Vec<(f64, f64)> = (0..=24)
             .map(|s| {
                 let tt = t * s as f64 / 24.0;
-                (
-                    p[0] + vi * tt + a2 * tt * tt + a3 * tt * tt * tt,
-                    vi + 2.0 * a2 * tt + 3.0 * a3 * tt * tt,
-                )
+                (p[0] + vi * tt + a2 * tt * tt + a3 * tt * tt * tt, vi + 2.0 * a2 * tt + 3.0 * a3 * tt * tt)
             })
             .collect();
         for &(x, v) in &c {
@@ -126,46 +94,21 @@ pub fn phase_path(
             ch.draw_series(LineSeries::new([a, b], RED.stroke_width(1)))?;
             // Arrow head at 85% of the way.
             let (hx, hy) = (a.0 + 0.85 * (b.0 - a.0), a.1 + 0.85 * (b.1 - a.1));
-            ch.draw_series(std::iter::once(TriangleMarker::new(
-                (hx, hy),
-                4,
-                RED.filled(),
-            )))?;
+            ch.draw_series(std::iter::once(TriangleMarker::new((hx, hy), 4, RED.filled())))?;
         }
-        ch.draw_series((0..pts.len()).map(|i| {
-            Circle::new(
-                (pts.point(i)[0], pts.point(i)[k]),
-                4,
-                BLACK.mix(0.5).filled(),
-            )
-        }))?;
+        ch.draw_series((0..pts.len()).map(|i| Circle::new((pts.point(i)[0], pts.point(i)[k]), 4, BLACK.mix(0.5).filled())))?;
         if let Some(&s) = order.first() {
             let p = pts.point(s as usize);
-            ch.draw_series(std::iter::once(Circle::new(
-                (p[0], p[k]),
-                9,
-                GREEN.filled(),
-            )))?;
+            ch.draw_series(std::iter::once(Circle::new((p[0], p[k]), 9, GREEN.filled())))?;
         }
         Ok(())
     })
 }
 
 /// Overlaid histograms (each a normalised density) with fitted normal curves.
-pub fn histograms(
-    path: &Path,
-    series: &[(&str, &Summary)],
-    title: &str,
-    xlabel: &str,
-) -> Result<()> {
-    let lo = series
-        .iter()
-        .map(|s| s.1.histogram.lo)
-        .fold(f64::INFINITY, f64::min);
-    let hi = series
-        .iter()
-        .map(|s| s.1.histogram.hi)
-        .fold(f64::NEG_INFINITY, f64::max);
+pub fn histograms(path: &Path, series: &[(&str, &Summary)], title: &str, xlabel: &str) -> Result<()> {
+    let lo = series.iter().map(|s| s.1.histogram.lo).fold(f64::INFINITY, f64::min);
+    let hi = series.iter().map(|s| s.1.histogram.hi).fold(f64::NEG_INFINITY, f64::max);
     let dens = |s: &Summary| -> Vec<(f64, f64, f64)> {
         let nb = s.histogram.counts.len() as f64;
         let w = (s.histogram.hi - s.histogram.lo) / nb;
@@ -174,65 +117,35 @@ pub fn histograms(
             .counts
             .iter()
             .enumerate()
-            .map(|(b, &c)| {
-                (
-                    s.histogram.lo + b as f64 * w,
-                    s.histogram.lo + (b + 1) as f64 * w,
-                    c as f64 / total / w.max(1e-300),
-                )
-            })
+            .map(|(b, &c)| (s.histogram.lo + b as f64 * w, s.histogram.lo + (b + 1) as f64 * w, c as f64 / total / w.max(1e-300)))
             .collect()
     };
-    let ymax = series
-        .iter()
-        .flat_map(|s| dens(s.1))
-        .map(|d| d.2)
-        .fold(0.0, f64::max)
-        .max(1e-12)
-        * 1.1;
+    let ymax = series.iter().flat_map(|s| dens(s.1)).map(|d| d.2).fold(0.0, f64::max).max(1e-12) * 1.1;
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
     with_svg(path, |root| {
-        let (l, h) = if hi > lo {
-            (lo, hi)
-        } else {
-            (lo - 1.0, lo + 1.0)
-        };
+        let (l, h) = if hi > lo { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
         let mut ch = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
             .build_cartesian_2d(l..h, 0.0..ymax)?;
-        ch.configure_mesh()
-            .x_desc(xlabel)
-            .y_desc("density")
-            .draw()?;
+        ch.configure_mesh().x_desc(xlabel).y_desc("density").draw()?;
         for (i, (name, s)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
-            ch.draw_series(
-                dens(s)
-                    .into_iter()
-                    .map(|(a, b, d)| Rectangle::new([(a, 0.0), (b, d)], col.mix(0.35).filled())),
-            )?
-            .label(format!("{name} (n = {})", s.count))
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], col.filled()));
+            ch.draw_series(dens(s).into_iter().map(|(a, b, d)| Rectangle::new([(a, 0.0), (b, d)], col.mix(0.35).filled())))?
+                .label(format!("{name} (n = {})", s.count))
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], col.filled()));
             if s.sd > 0.0 {
                 let (mu, sd) = (s.mean, s.sd);
                 let curve = (0..=200).map(|t| {
                     let x = s.histogram.lo + (s.histogram.hi - s.histogram.lo) * t as f64 / 200.0;
-                    (
-                        x,
-                        (-(x - mu).powi(2) / (2.0 * sd * sd)).exp()
-                            / (sd * (2.0 * std::f64::consts::PI).sqrt()),
-                    )
+                    (x, (-(x - mu).powi(2) / (2.0 * sd * sd)).exp() / (sd * (2.0 * std::f64::consts::PI).sqrt()))
                 });
                 ch.draw_series(LineSeries::new(curve, col.stroke_width(2)))?;
             }
         }
-        ch.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
         Ok(())
     })
 }
@@ -240,10 +153,7 @@ pub fn histograms(
 /// Q-Q plot of standardised samples against N(0, 1), with the line y = x.
 pub fn qq(path: &Path, series: &[(&str, &[(f64, f64)])], title: &str) -> Result<()> {
     let all = series.iter().flat_map(|s| s.1.iter());
-    let m = all
-        .fold(3.0f64, |a, &(x, y)| a.max(x.abs()).max(y.abs()))
-        .min(12.0)
-        * 1.05;
+    let m = all.fold(3.0f64, |a, &(x, y)| a.max(x.abs()).max(y.abs())).min(12.0) * 1.05;
     let colors = [BLUE, RED, GREEN];
     with_svg(path, |root| {
         let mut ch = ChartBuilder::on(root)
@@ -252,24 +162,15 @@ pub fn qq(path: &Path, series: &[(&str, &[(f64, f64)])], title: &str) -> Result<
             .x_label_area_size(40)
             .y_label_area_size(50)
             .build_cartesian_2d(-m..m, -m..m)?;
-        ch.configure_mesh()
-            .x_desc("normal quantile")
-            .y_desc("standardised cost")
-            .draw()?;
+        ch.configure_mesh().x_desc("normal quantile").y_desc("standardised cost").draw()?;
         ch.draw_series(LineSeries::new([(-m, -m), (m, m)], BLACK.mix(0.5)))?;
         for (i, (name, pts)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
-            ch.draw_series(
-                pts.iter()
-                    .map(|&(x, y)| Circle::new((x, y), 2, col.filled())),
-            )?
-            .label(name.to_string())
-            .legend(move |(x, y)| Circle::new((x + 6, y), 3, col.filled()));
+            ch.draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 2, col.filled())))?
+                .label(name.to_string())
+                .legend(move |(x, y)| Circle::new((x + 6, y), 3, col.filled()));
         }
-        ch.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
         Ok(())
     })
 }
@@ -280,20 +181,9 @@ pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
     let xmax = (maxs as f64).ln().max(0.7) * 1.05;
     let prob = |h: &[u64]| -> Vec<(f64, f64)> {
         let total: u64 = h.iter().skip(1).sum();
-        h.iter()
-            .enumerate()
-            .skip(1)
-            .filter(|(_, &c)| c > 0)
-            .map(|(s, &c)| ((s as f64).ln(), c as f64 / total.max(1) as f64))
-            .collect()
+        h.iter().enumerate().skip(1).filter(|(_, &c)| c > 0).map(|(s, &c)| ((s as f64).ln(), c as f64 / total.max(1) as f64)).collect()
     };
-    let ymax = series
-        .iter()
-        .flat_map(|s| prob(s.1))
-        .map(|p| p.1)
-        .fold(0.0, f64::max)
-        .max(1e-9)
-        * 1.1;
+    let ymax = series.iter().flat_map(|s| prob(s.1)).map(|p| p.1).fold(0.0, f64::max).max(1e-9) * 1.1;
     let colors = [BLUE, RED, GREEN, MAGENTA];
     with_svg(path, |root| {
         let mut ch = ChartBuilder::on(root)
@@ -302,10 +192,7 @@ pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
             .x_label_area_size(40)
             .y_label_area_size(60)
             .build_cartesian_2d(-0.05..xmax, 0.0..ymax)?;
-        ch.configure_mesh()
-            .x_desc("ln(tie-set size)")
-            .y_desc("fraction of steps")
-            .draw()?;
+        ch.configure_mesh().x_desc("ln(tie-set size)").y_desc("fraction of steps").draw()?;
         for (i, (name, h)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
             ch.draw_series(LineSeries::new(prob(h), col.stroke_width(2)))?
@@ -313,10 +200,7 @@ pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
                 .legend(move |(x, y)| Rectangle::new([(x, y - 2), (x + 12, y + 2)], col.filled()));
             ch.draw_series(prob(h).into_iter().map(|p| Circle::new(p, 3, col.filled())))?;
         }
-        ch.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
         Ok(())
     })
 }

@@ -91,10 +91,7 @@ impl Bb<'_> {
             return f64::INFINITY;
         }
         // The subtour with the fewest free (unfixed) arcs.
-        let sub = cyc
-            .iter()
-            .min_by_key(|c| c.iter().filter(|&&a| !self.fixed[a]).count())
-            .unwrap();
+        let sub = cyc.iter().min_by_key(|c| c.iter().filter(|&&a| !self.fixed[a]).count()).unwrap();
         let free: Vec<usize> = sub.iter().copied().filter(|&a| !self.fixed[a]).collect();
         let mark = self.undo.len();
         let mut children: Vec<(f64, usize, Assignment)> = Vec::new();
@@ -148,9 +145,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let t0 = Instant::now();
     let n = m.n();
     if n > MAX_N {
-        return Err(Error::Refused(format!(
-            "bnb handles at most {MAX_N} nodes, the instance has {n}"
-        )));
+        return Err(Error::Refused(format!("bnb handles at most {MAX_N} nodes, the instance has {n}")));
     }
     if n <= 3 {
         return super::brute::solve(m, obj, opt);
@@ -165,12 +160,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let heur = local::solve(m, obj, Method::Ils, &hopt)?;
     let (big_n, w) = tour_matrix(m, obj);
     let integral = m.data().iter().all(|v| v.fract() == 0.0);
-    let root = Assignment::solve(big_n, &w)
-        .ok_or_else(|| Error::Refused("no assignment exists".into()))?;
+    let root = Assignment::solve(big_n, &w).ok_or_else(|| Error::Refused("no assignment exists".into()))?;
     let root_lb = root.cost(&w);
     // The Lagrangian bound often closes the gap on its own (it is within 0.01% on ftv33).
-    let budget =
-        std::time::Duration::from_secs_f64(opt.time_limit.map_or(5.0, |t| (0.2 * t).min(5.0)));
+    let budget = std::time::Duration::from_secs_f64(opt.time_limit.map_or(5.0, |t| (0.2 * t).min(5.0)));
     let lagr = lagrangian_bound(big_n, &w, &root, Instant::now(), budget);
     let mut bb = Bb {
         n: big_n,
@@ -185,11 +178,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         stopped: false,
     };
     let proven_by_bound = bb.prunes(lagr);
-    let left = if proven_by_bound {
-        f64::INFINITY
-    } else {
-        bb.explore(root, root_lb)
-    };
+    let left = if proven_by_bound { f64::INFINITY } else { bb.explore(root, root_lb) };
     let order = match bb.best_succ {
         Some(succ) => {
             // Walk the tour from the dummy (path) or node 0 (tour).
@@ -208,18 +197,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         None => heur.path.clone(),
     };
     let cost = path::cost(m, obj, &order);
-    let lower = if left.is_finite() {
-        left.min(cost)
-    } else {
-        cost
-    };
+    let lower = if left.is_finite() { left.min(cost) } else { cost };
     let mut r = SearchResult::basic("bnb", m, obj, cost, order, t0.elapsed().as_secs_f64());
     r.optimal = !bb.stopped;
-    r.lower_bound = Some(if bb.stopped {
-        lower.max(root_lb).max(lagr)
-    } else {
-        cost
-    });
+    r.lower_bound = Some(if bb.stopped { lower.max(root_lb).max(lagr) } else { cost });
     r.interrupted = bb.stopped;
     r.evaluations = bb.nodes * (big_n as u64) * (big_n as u64);
     Ok(r)

@@ -34,21 +34,12 @@ struct Acc {
 
 impl Acc {
     fn new(lo: f64, hi: f64, bins: usize) -> Acc {
-        Acc {
-            best: f64::INFINITY,
-            count: 0,
-            paths: Vec::new(),
-            dist: Distribution::new(lo, hi, bins),
-        }
+        Acc { best: f64::INFINITY, count: 0, paths: Vec::new(), dist: Distribution::new(lo, hi, bins) }
     }
     #[inline(always)]
     fn leaf(&mut self, s: f64, p: &[u32]) {
         self.dist.push(s);
-        let tol = if self.best.is_finite() {
-            TIE * self.best.abs()
-        } else {
-            0.0
-        };
+        let tol = if self.best.is_finite() { TIE * self.best.abs() } else { 0.0 };
         if s <= self.best + tol {
             if s < self.best - tol {
                 self.best = s;
@@ -63,11 +54,7 @@ impl Acc {
     }
     fn merge(&mut self, o: Acc) {
         self.dist.merge(&o.dist);
-        let tol = if self.best.is_finite() && o.best.is_finite() {
-            TIE * self.best.abs().min(o.best.abs())
-        } else {
-            0.0
-        };
+        let tol = if self.best.is_finite() && o.best.is_finite() { TIE * self.best.abs().min(o.best.abs()) } else { 0.0 };
         if o.best < self.best - tol {
             self.best = o.best;
             self.count = o.count;
@@ -82,27 +69,15 @@ impl Acc {
 
 /// Number of orders enumerated for `n` nodes, as f64.
 pub fn count(n: usize, obj: Objective) -> f64 {
-    let k = if obj == Objective::Tour {
-        n.saturating_sub(1)
-    } else {
-        n
-    };
+    let k = if obj == Objective::Tour { n.saturating_sub(1) } else { n };
     (1..=k).map(|i| i as f64).product()
 }
 
 fn prefixes(n: usize, obj: Objective) -> Vec<Vec<u32>> {
     let n32 = n as u32;
     match obj {
-        Objective::Path => (0..n32)
-            .flat_map(|a| (0..n32).filter(move |&b| b != a).map(move |b| vec![a, b]))
-            .collect(),
-        Objective::Tour => (1..n32)
-            .flat_map(|b| {
-                (1..n32)
-                    .filter(move |&c| c != b)
-                    .map(move |c| vec![0, b, c])
-            })
-            .collect(),
+        Objective::Path => (0..n32).flat_map(|a| (0..n32).filter(move |&b| b != a).map(move |b| vec![a, b])).collect(),
+        Objective::Tour => (1..n32).flat_map(|b| (1..n32).filter(move |&c| c != b).map(move |c| vec![0, b, c])).collect(),
     }
 }
 
@@ -120,24 +95,13 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
             rayon::current_num_threads()
         )));
     }
-    let small = matches!(
-        (obj, n),
-        (Objective::Path, 0..=2) | (Objective::Tour, 0..=3)
-    );
+    let small = matches!((obj, n), (Objective::Path, 0..=2) | (Objective::Tour, 0..=3));
     let c = m.data();
     let run = |lo: f64, hi: f64, bins: usize, pb: &indicatif::ProgressBar| -> (Acc, bool) {
         if small {
             let mut acc = Acc::new(lo, hi, bins);
             let mut perm: Vec<u32> = (0..n as u32).collect();
-            enumerate(
-                c,
-                n,
-                &mut perm,
-                1,
-                0.0,
-                obj == Objective::Tour,
-                &mut |s, p| acc.leaf(s, p),
-            );
+            enumerate(c, n, &mut perm, 1, 0.0, obj == Objective::Tour, &mut |s, p| acc.leaf(s, p));
             if obj == Objective::Path && n == 2 {
                 perm.swap(0, 1);
                 enumerate(c, n, &mut perm, 1, 0.0, false, &mut |s, p| acc.leaf(s, p));
@@ -154,19 +118,8 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
                 let mut acc = Acc::new(lo, hi, bins);
                 let mut perm = p.clone();
                 perm.extend((0..n as u32).filter(|x| !p.contains(x)));
-                let cost: f64 = p
-                    .windows(2)
-                    .map(|w| c[w[0] as usize * n + w[1] as usize])
-                    .sum();
-                enumerate(
-                    c,
-                    n,
-                    &mut perm,
-                    p.len(),
-                    cost,
-                    obj == Objective::Tour,
-                    &mut |s, q| acc.leaf(s, q),
-                );
+                let cost: f64 = p.windows(2).map(|w| c[w[0] as usize * n + w[1] as usize]).sum();
+                enumerate(c, n, &mut perm, p.len(), cost, obj == Objective::Tour, &mut |s, q| acc.leaf(s, q));
                 pb.inc(1);
                 Some(acc)
             })
@@ -178,11 +131,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         }
         (acc, stopped)
     };
-    let tasks = if small {
-        1
-    } else {
-        prefixes(n, obj).len() as u64
-    };
+    let tasks = if small { 1 } else { prefixes(n, obj).len() as u64 };
     let passes = if opt.bins > 1 { 2 } else { 1 };
     let pb = stop::progress(opt.progress, tasks * passes, "brute");
     // Pass 1: exact min/max, optimum, moments (one bin). Pass 2: the histogram over [min, max].
@@ -197,14 +146,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     }
     pb.finish_and_clear();
     let summary = acc.dist.summary();
-    let mut r = SearchResult::basic(
-        "brute",
-        m,
-        obj,
-        acc.best,
-        acc.paths.first().cloned().unwrap_or_default(),
-        t0.elapsed().as_secs_f64(),
-    );
+    let mut r = SearchResult::basic("brute", m, obj, acc.best, acc.paths.first().cloned().unwrap_or_default(), t0.elapsed().as_secs_f64());
     r.optimal = !stopped;
     r.lower_bound = (!stopped).then_some(acc.best);
     r.interrupted = stopped;

@@ -96,15 +96,9 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     };
     let b = nodes.len();
     if b > MAX_FREE {
-        return Err(Error::Refused(format!(
-            "dp supports at most {MAX_FREE} free nodes, the instance has {b}"
-        )));
+        return Err(Error::Refused(format!("dp supports at most {MAX_FREE} free nodes, the instance has {b}")));
     }
-    check_memory(
-        &format!("the Held-Karp table for {b} free nodes"),
-        table_bytes(b),
-        opt.max_memory,
-    )?;
+    check_memory(&format!("the Held-Karp table for {b} free nodes"), table_bytes(b), opt.max_memory)?;
     if b == 0 {
         let mut r = SearchResult::basic("dp", m, obj, 0.0, vec![0], t0.elapsed().as_secs_f64());
         r.optimal = true;
@@ -119,76 +113,58 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
             ct[j * b + i] = m.get(ni, nj);
         }
     }
-    let init: Vec<f64> = nodes
-        .iter()
-        .map(|&j| {
-            if obj == Objective::Tour {
-                m.get(0, j)
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let init: Vec<f64> = nodes.iter().map(|&j| if obj == Objective::Tour { m.get(0, j) } else { 0.0 }).collect();
     let pb = stop::progress(opt.progress, b as u64, "dp layers");
     let mut layers: Vec<Vec<f64>> = Vec::with_capacity(b);
     layers.push(init.clone()); // |S| = 1: rank of {j} is j.
     for s in 2..=b {
         if opt.stop.done() {
             pb.finish_and_clear();
-            return Err(Error::Refused(
-                "dp interrupted before finishing (no path yet)".into(),
-            ));
+            return Err(Error::Refused("dp interrupted before finishing (no path yet)".into()));
         }
         let prev = &layers[s - 2];
         let rows = bin.c(b, s) as usize;
         let mut cur = vec![0.0f64; rows * s];
         let chunk_rows = (rows / (rayon::current_num_threads() * 8)).clamp(1, 1 << 14);
-        cur.par_chunks_mut(chunk_rows * s)
-            .enumerate()
-            .for_each(|(ci, out)| {
-                let first = (ci * chunk_rows) as u64;
-                let mut set = bin.unrank(first, s, b);
-                let mut pos = [0usize; MAX_FREE];
-                let mut pre = [0u64; MAX_FREE + 1];
-                let mut suf = [0u64; MAX_FREE + 1];
-                for row in out.chunks_mut(s) {
-                    let mut x = set;
-                    for p in pos.iter_mut().take(s) {
-                        *p = x.trailing_zeros() as usize;
-                        x &= x - 1;
-                    }
-                    // rank(S \ {p_t}) = sum_{u<t} C(p_u, u+1) + sum_{u>t} C(p_u, u).
-                    pre[0] = 0;
-                    for t in 0..s {
-                        pre[t + 1] = pre[t] + bin.c(pos[t], t + 1);
-                    }
-                    suf[s] = 0;
-                    for t in (0..s).rev() {
-                        suf[t] = suf[t + 1]
-                            + if t + 1 < s {
-                                bin.c(pos[t + 1], t + 1)
-                            } else {
-                                0
-                            };
-                    }
-                    for t in 0..s {
-                        let j = pos[t];
-                        let r = (pre[t] + suf[t]) as usize;
-                        let base = &prev[r * (s - 1)..(r + 1) * (s - 1)];
-                        let col = &ct[j * b..(j + 1) * b];
-                        let mut best = f64::INFINITY;
-                        for u in 0..s - 1 {
-                            let i = pos[if u < t { u } else { u + 1 }];
-                            let v = base[u] + col[i];
-                            if v < best {
-                                best = v;
-                            }
-                        }
-                        row[t] = best;
-                    }
-                    set = next_same_size(set);
+        cur.par_chunks_mut(chunk_rows * s).enumerate().for_each(|(ci, out)| {
+            let first = (ci * chunk_rows) as u64;
+            let mut set = bin.unrank(first, s, b);
+            let mut pos = [0usize; MAX_FREE];
+            let mut pre = [0u64; MAX_FREE + 1];
+            let mut suf = [0u64; MAX_FREE + 1];
+            for row in out.chunks_mut(s) {
+                let mut x = set;
+                for p in pos.iter_mut().take(s) {
+                    *p = x.trailing_zeros() as usize;
+                    x &= x - 1;
                 }
-            });
+                // rank(S \ {p_t}) = sum_{u<t} C(p_u, u+1) + sum_{u>t} C(p_u, u).
+                pre[0] = 0;
+                for t in 0..s {
+                    pre[t + 1] = pre[t] + bin.c(pos[t], t + 1);
+                }
+                suf[s] = 0;
+                for t in (0..s).rev() {
+                    suf[t] = suf[t + 1] + if t + 1 < s { bin.c(pos[t + 1], t + 1) } else { 0 };
+                }
+                for t in 0..s {
+                    let j = pos[t];
+                    let r = (pre[t] + suf[t]) as usize;
+                    let base = &prev[r * (s - 1)..(r + 1) * (s - 1)];
+                    let col = &ct[j * b..(j + 1) * b];
+                    let mut best = f64::INFINITY;
+                    for u in 0..s - 1 {
+                        let i = pos[if u < t { u } else { u + 1 }];
+                        let v = base[u] + col[i];
+                        if v < best {
+                            best = v;
+                        }
+                    }
+                    row[t] = best;
+                }
+                set = next_same_size(set);
+            }
+        });
         layers.push(cur);
         pb.inc(1);
     }
@@ -215,8 +191,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let mut set = full;
     let mut j = jt;
     for s in (2..=b).rev() {
-        let here = layers[s - 1]
-            [bin.rank(set) as usize * s + (set & ((1u64 << j) - 1)).count_ones() as usize];
+        let here = layers[s - 1][bin.rank(set) as usize * s + (set & ((1u64 << j) - 1)).count_ones() as usize];
         let rest = set & !(1u64 << j);
         let r = bin.rank(rest) as usize;
         let mut x = rest;

@@ -23,23 +23,15 @@ pub const STALL_PER_NODE: u64 = 20;
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
 /// Improves `t` in place; returns (local-search moves applied, stopped by the clock/interrupt).
-pub fn iterate<C: ArcCost>(
-    t: &mut Tour<'_, C>,
-    nb: &Neighbours,
-    opt: &Options,
-    run: u64,
-) -> (u64, bool) {
+pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, run: u64) -> (u64, bool) {
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
     if last < 4 {
         return (0, false);
     }
-    let stop = if opt.iterations.is_none() && opt.stop.deadline().is_none() {
-        opt.stop.with_deadline(DEFAULT_SECONDS)
-    } else {
-        opt.stop.clone()
-    };
+    let stop =
+        if opt.iterations.is_none() && opt.stop.deadline().is_none() { opt.stop.with_deadline(DEFAULT_SECONDS) } else { opt.stop.clone() };
     let max_iter = opt.iterations.unwrap_or(u64::MAX);
     let mut cur = t.clone();
     let mut best = t.clone();
@@ -58,20 +50,12 @@ pub fn iterate<C: ArcCost>(
         // Kick: shuffle a short run of consecutive points. A segment exchange (double bridge)
         // would be undone at once by the local search, which contains that very move.
         // After a long stall the run is longer (up to three times), and the result is kept.
-        let reach = if stall >= stall_limit {
-            3 * seg.max(3)
-        } else {
-            seg.max(3)
-        };
+        let reach = if stall >= stall_limit { 3 * seg.max(3) } else { seg.max(3) };
         let len = rng.gen_range(3..=reach).min(last);
         let i = rng.gen_range(1..=last + 1 - len);
-        let before: f64 = (i - 1..i + len)
-            .map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize))
-            .sum();
+        let before: f64 = (i - 1..i + len).map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize)).sum();
         t.w[i..i + len].shuffle(&mut rng);
-        let after: f64 = (i - 1..i + len)
-            .map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize))
-            .sum();
+        let after: f64 = (i - 1..i + len).map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize)).sum();
         t.cost += after - before;
         t.reindex(i, i + len - 1);
         for p in i - 1..=i + len {
@@ -98,8 +82,5 @@ pub fn iterate<C: ArcCost>(
         }
     }
     t.clone_from(&best);
-    (
-        moves + it,
-        it < max_iter && opt.iterations.is_some() || stop.done(),
-    )
+    (moves + it, it < max_iter && opt.iterations.is_some() || stop.done())
 }

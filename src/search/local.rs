@@ -5,9 +5,7 @@
 //! works for both objectives. Moves evaluate to a delta without changing anything; `apply`
 //! is separate, and debug builds check every applied delta against a full recompute.
 
-use super::{
-    ils, nearest, or_opt, sample, two_opt, Method, Options, RunStats, SearchResult, Start,
-};
+use super::{ils, nearest, or_opt, sample, two_opt, Method, Options, RunStats, SearchResult, Start};
 use crate::error::Result;
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
@@ -74,14 +72,7 @@ pub struct Tour<'a, C: ArcCost> {
 
 impl<C: ArcCost> Clone for Tour<'_, C> {
     fn clone(&self) -> Self {
-        Tour {
-            c: self.c,
-            w: self.w.clone(),
-            pos: self.pos.clone(),
-            pre: self.pre.clone(),
-            cost: self.cost,
-            eps: self.eps,
-        }
+        Tour { c: self.c, w: self.w.clone(), pos: self.pos.clone(), pre: self.pre.clone(), cost: self.cost, eps: self.eps }
     }
     /// Reuses the buffers (ILS copies tours every kick).
     fn clone_from(&mut self, o: &Self) {
@@ -98,14 +89,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn new(c: &'a C, order: &[u32], eps: f64) -> Self {
         let mut w = order.to_vec();
         w.push(order[0]);
-        let mut t = Tour {
-            c,
-            pos: vec![0; order.len()],
-            w,
-            pre: Prefix::default(),
-            cost: 0.0,
-            eps,
-        };
+        let mut t = Tour { c, pos: vec![0; order.len()], w, pre: Prefix::default(), cost: 0.0, eps };
         t.reindex(0, order.len() - 1);
         t.pos[order[0] as usize] = 0;
         t.cost = walk_cost(c, &t.w);
@@ -127,9 +111,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn delta(&self, m: Move) -> f64 {
         match m {
             Move::Reverse { i, j } => delta::two_opt(self.c, &self.w, &self.pre, i, j),
-            Move::Segment { i, j, k, rev } => {
-                delta::or_opt(self.c, &self.w, &self.pre, i, j, k, rev)
-            }
+            Move::Segment { i, j, k, rev } => delta::or_opt(self.c, &self.w, &self.pre, i, j, k, rev),
             Move::Swap { i, j, k } => delta::swap_segments(self.c, &self.w, i, j, k),
             Move::Exchange { p, q } => delta::exchange(self.c, &self.w, p, q),
         }
@@ -183,8 +165,7 @@ impl Neighbours {
         let k = k.min(n.saturating_sub(1));
         let pick = |key: &dyn Fn(usize) -> f64, me: usize| {
             let mut idx: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
-            let cmp =
-                |a: &u32, b: &u32| key(*a as usize).total_cmp(&key(*b as usize)).then(a.cmp(b));
+            let cmp = |a: &u32, b: &u32| key(*a as usize).total_cmp(&key(*b as usize)).then(a.cmp(b));
             if k < idx.len() {
                 idx.select_nth_unstable_by(k, cmp);
                 idx.truncate(k);
@@ -192,14 +173,8 @@ impl Neighbours {
             idx.sort_by(cmp);
             idx
         };
-        let out = (0..n)
-            .into_par_iter()
-            .map(|a| pick(&|x| c.c(a, x), a))
-            .collect();
-        let ins = (0..n)
-            .into_par_iter()
-            .map(|b| pick(&|x| c.c(x, b), b))
-            .collect();
+        let out = (0..n).into_par_iter().map(|a| pick(&|x| c.c(a, x), a)).collect();
+        let ins = (0..n).into_par_iter().map(|b| pick(&|x| c.c(x, b), b)).collect();
         Neighbours { out, ins }
     }
 }
@@ -217,11 +192,7 @@ pub struct MoveSet {
 
 impl MoveSet {
     /// Every move.
-    pub const ALL: MoveSet = MoveSet {
-        two_opt: true,
-        or_opt: true,
-        swap: true,
-    };
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -314,13 +285,7 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
 
 /// Local search from the nodes in `queue` (don't-look bits: a node is re-examined only after
 /// a move touched it). Returns the number of improving moves applied.
-pub fn descend<C: ArcCost>(
-    t: &mut Tour<'_, C>,
-    nb: &Neighbours,
-    moves: MoveSet,
-    queue: &mut VecDeque<u32>,
-    queued: &mut [bool],
-) -> u64 {
+pub fn descend<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet, queue: &mut VecDeque<u32>, queued: &mut [bool]) -> u64 {
     let mut applied = 0;
     let mut touched = Vec::with_capacity(8);
     while let Some(a) = queue.pop_front() {
@@ -378,41 +343,14 @@ pub fn neighbour_k(n: usize) -> usize {
 
 /// Improvement threshold for a matrix: 1e-9 of its largest entry.
 pub fn eps_for(m: &CostMatrix) -> f64 {
-    1e-9 * m
-        .data()
-        .iter()
-        .fold(0.0f64, |a, &b| a.max(b.abs()))
-        .max(1e-300)
+    1e-9 * m.data().iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(1e-300)
 }
 
 /// Runs 2-opt, Or-opt or ILS on `m` (for open paths through the dummy node).
-pub fn solve(
-    m: &CostMatrix,
-    obj: Objective,
-    method: Method,
-    opt: &Options,
-) -> Result<SearchResult> {
+pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
     match obj {
-        Objective::Path => solve_with(
-            m,
-            &WithDummy {
-                c: m.data(),
-                n: m.n(),
-            },
-            obj,
-            method,
-            opt,
-        ),
-        Objective::Tour => solve_with(
-            m,
-            &Dense {
-                c: m.data(),
-                n: m.n(),
-            },
-            obj,
-            method,
-            opt,
-        ),
+        Objective::Path => solve_with(m, &WithDummy { c: m.data(), n: m.n() }, obj, method, opt),
+        Objective::Tour => solve_with(m, &Dense { c: m.data(), n: m.n() }, obj, method, opt),
     }
 }
 
@@ -422,9 +360,7 @@ fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize) -> Result<
             path::validate(p, m.n())?;
             vec![p.clone(); runs]
         }
-        Start::Random => (0..runs)
-            .map(|r| sample::random_order(m.n(), opt.seed, r as u64))
-            .collect(),
+        Start::Random => (0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(),
         Start::Nn => {
             // The better of nearest neighbour and assignment patching.
             let nn = nearest::best_start(m, obj, opt);
@@ -437,54 +373,25 @@ fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize) -> Result<
     })
 }
 
-fn solve_with<C: ArcCost>(
-    m: &CostMatrix,
-    c: &C,
-    obj: Objective,
-    method: Method,
-    opt: &Options,
-) -> Result<SearchResult> {
+fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
     let t0 = Instant::now();
     let n = m.n();
-    let runs = opt
-        .runs
-        .unwrap_or(if method == Method::Ils {
-            rayon::current_num_threads()
-        } else {
-            1
-        })
-        .max(1);
+    let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     let init = starts(m, obj, opt, runs)?;
     let nb = Neighbours::new(c, neighbour_k(c.len()));
     let eps = eps_for(m);
     let moves = match method {
-        Method::TwoOpt => MoveSet {
-            two_opt: true,
-            or_opt: false,
-            swap: false,
-        },
-        Method::OrOpt => MoveSet {
-            two_opt: false,
-            or_opt: true,
-            swap: false,
-        },
+        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
+        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false },
         _ => MoveSet::ALL,
     };
-    let pb = super::stop::progress(
-        opt.progress && method == Method::Ils,
-        runs as u64,
-        "ils runs",
-    );
+    let pb = super::stop::progress(opt.progress && method == Method::Ils, runs as u64, "ils runs");
     let results: Vec<(f64, Vec<u32>, u64, bool)> = init
         .into_par_iter()
         .enumerate()
         .map(|(r, order)| {
             // The walk: the dummy (node n) first for open paths; the tour as given otherwise.
-            let walk: Vec<u32> = if obj == Objective::Path {
-                std::iter::once(n as u32).chain(order).collect()
-            } else {
-                order
-            };
+            let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
             let mut t = Tour::new(c, &walk, eps);
             let mut evals = local_search(&mut t, &nb, moves);
             let mut stopped = false;
@@ -503,18 +410,8 @@ fn solve_with<C: ArcCost>(
         .collect();
     pb.finish_and_clear();
     let costs: Vec<f64> = results.iter().map(|r| r.0).collect();
-    let best = results
-        .iter()
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .expect("at least one run");
-    let mut res = SearchResult::basic(
-        method.name(),
-        m,
-        obj,
-        best.0,
-        best.1.clone(),
-        t0.elapsed().as_secs_f64(),
-    );
+    let best = results.iter().min_by(|a, b| a.0.total_cmp(&b.0)).expect("at least one run");
+    let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
     res.runs = Some(RunStats::of(&costs));
     res.run_costs = costs;
     res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64);

@@ -169,11 +169,7 @@ impl RunStats {
     pub fn of(costs: &[f64]) -> RunStats {
         let n = costs.len() as f64;
         let mean = costs.iter().sum::<f64>() / n.max(1.0);
-        let var = if costs.len() > 1 {
-            costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (n - 1.0)
-        } else {
-            0.0
-        };
+        let var = if costs.len() > 1 { costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
         RunStats {
             count: costs.len() as u64,
             mean,
@@ -184,13 +180,7 @@ impl RunStats {
     }
     /// From a distribution summary.
     pub fn from_summary(s: &Summary) -> RunStats {
-        RunStats {
-            count: s.count,
-            mean: s.mean,
-            sd: s.sd,
-            min: s.min,
-            max: s.max,
-        }
+        RunStats { count: s.count, mean: s.mean, sd: s.sd, min: s.min, max: s.max }
     }
 }
 
@@ -255,14 +245,7 @@ pub struct SearchResult {
 
 impl SearchResult {
     /// A result with only the essentials set.
-    pub fn basic(
-        method: &str,
-        m: &CostMatrix,
-        obj: Objective,
-        cost: f64,
-        path: Vec<u32>,
-        seconds: f64,
-    ) -> Self {
+    pub fn basic(method: &str, m: &CostMatrix, obj: Objective, cost: f64, path: Vec<u32>, seconds: f64) -> Self {
         SearchResult {
             method: method.to_string(),
             n: m.n(),
@@ -310,10 +293,7 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
     if opt.stop.deadline().is_none() {
         if let Some(t) = opt.time_limit {
             if !(t.is_finite() && t > 0.0) {
-                return Err(Error::invalid(
-                    "time-limit",
-                    format!("{t}: must be > 0 seconds"),
-                ));
+                return Err(Error::invalid("time-limit", format!("{t}: must be > 0 seconds")));
             }
             opt.stop = opt.stop.with_deadline(t);
         }

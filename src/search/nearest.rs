@@ -18,13 +18,7 @@ use std::time::Instant;
 const SALT: u64 = 0x4E_4E00;
 
 /// One nearest-neighbour run from `start`. Adds each step's tie-set size to `hist`.
-pub fn run_from(
-    m: &CostMatrix,
-    start: u32,
-    tol: f64,
-    rng: &mut impl Rng,
-    hist: &mut Vec<u64>,
-) -> Vec<u32> {
+pub fn run_from(m: &CostMatrix, start: u32, tol: f64, rng: &mut impl Rng, hist: &mut Vec<u64>) -> Vec<u32> {
     let n = m.n();
     let mut cand: Vec<u32> = (0..n as u32).filter(|&j| j != start).collect();
     let mut order = Vec::with_capacity(n);
@@ -59,28 +53,18 @@ pub fn run_from(
 pub fn start_points(n: usize, runs: usize, rule: NnStarts, seed: u64) -> Vec<u32> {
     let random = |k: usize| {
         let mut rng = task_rng(seed ^ SALT, u64::MAX);
-        (0..k)
-            .map(|_| rng.gen_range(0..n as u32))
-            .collect::<Vec<_>>()
+        (0..k).map(|_| rng.gen_range(0..n as u32)).collect::<Vec<_>>()
     };
     match rule {
         NnStarts::All => (0..n as u32).collect(),
         NnStarts::Random => random(runs),
-        NnStarts::Paper if runs > 2 * n => (0..n as u32)
-            .flat_map(|s| std::iter::repeat_n(s, runs / n))
-            .collect(),
+        NnStarts::Paper if runs > 2 * n => (0..n as u32).flat_map(|s| std::iter::repeat_n(s, runs / n)).collect(),
         NnStarts::Paper => random(runs),
     }
 }
 
 /// Runs of nearest neighbour: `(costs, best order, tie histogram)`.
-pub fn runs(
-    m: &CostMatrix,
-    obj: Objective,
-    starts: &[u32],
-    tol: f64,
-    seed: u64,
-) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
     let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
         .par_iter()
         .enumerate()
@@ -115,8 +99,7 @@ fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (Vec<f64>, V
     let n = m.n();
     let batch = 4 * rayon::current_num_threads();
     let mut rng = task_rng(opt.seed ^ SALT, u64::MAX);
-    let (mut costs, mut best, mut hist): (Vec<f64>, Vec<u32>, Vec<u64>) =
-        (Vec::new(), Vec::new(), Vec::new());
+    let (mut costs, mut best, mut hist): (Vec<f64>, Vec<u32>, Vec<u64>) = (Vec::new(), Vec::new(), Vec::new());
     let mut best_cost = f64::INFINITY;
     loop {
         let starts: Vec<u32> = (0..batch).map(|_| rng.gen_range(0..n as u32)).collect();
@@ -154,11 +137,7 @@ fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (Vec<f64>, V
 /// starts on large instances): the default start of the improvement methods.
 pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options) -> Vec<u32> {
     let n = m.n();
-    let starts: Vec<u32> = if n <= 2000 {
-        (0..n as u32).collect()
-    } else {
-        (0..64).map(|i| (i * n / 64) as u32).collect()
-    };
+    let starts: Vec<u32> = if n <= 2000 { (0..n as u32).collect() } else { (0..64).map(|i| (i * n / 64) as u32).collect() };
     runs(m, obj, &starts, 0.0, opt.seed).1
 }
 

@@ -11,12 +11,7 @@ pub const MAX_SEGMENT: usize = 3;
 /// Best improving move of a segment that starts or ends at `a`: insertion points `x -> y`
 /// where `x` is an in-neighbour of the segment's new head or `y` an out-neighbour of its new
 /// tail.
-pub fn evaluate<C: ArcCost>(
-    t: &Tour<'_, C>,
-    a: u32,
-    ins: &[Vec<u32>],
-    outs: &[Vec<u32>],
-) -> Option<(f64, Move)> {
+pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, ins: &[Vec<u32>], outs: &[Vec<u32>]) -> Option<(f64, Move)> {
     let pa = t.pos[a as usize] as usize;
     let last = t.w.len() - 2;
     if pa == 0 || pa > last {
@@ -32,17 +27,9 @@ pub fn evaluate<C: ArcCost>(
                 if rev && len == 1 {
                     continue;
                 }
-                let (head, tail) = if rev {
-                    (t.w[j], t.w[i])
-                } else {
-                    (t.w[i], t.w[j])
-                };
-                let before = ins[head as usize]
-                    .iter()
-                    .map(|&x| t.pos[x as usize] as usize);
-                let after = outs[tail as usize]
-                    .iter()
-                    .map(|&y| (t.pos[y as usize] as usize).wrapping_sub(1));
+                let (head, tail) = if rev { (t.w[j], t.w[i]) } else { (t.w[i], t.w[j]) };
+                let before = ins[head as usize].iter().map(|&x| t.pos[x as usize] as usize);
+                let after = outs[tail as usize].iter().map(|&y| (t.pos[y as usize] as usize).wrapping_sub(1));
                 for k in before.chain(after) {
                     if k + 1 >= i && k <= j || k > last {
                         continue;

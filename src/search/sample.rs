@@ -35,12 +35,9 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     }
     // Histogram range from a fixed pilot sample: mean +- 8 sd (outliers land in the end bins;
     // min and max stay exact).
-    let pilot: Vec<f64> = (0..500)
-        .map(|r| path::cost(m, obj, &random_order(n, opt.seed, r)))
-        .collect();
+    let pilot: Vec<f64> = (0..500).map(|r| path::cost(m, obj, &random_order(n, opt.seed, r))).collect();
     let pm = pilot.iter().sum::<f64>() / pilot.len() as f64;
-    let ps =
-        (pilot.iter().map(|c| (c - pm).powi(2)).sum::<f64>() / (pilot.len() - 1) as f64).sqrt();
+    let ps = (pilot.iter().map(|c| (c - pm).powi(2)).sum::<f64>() / (pilot.len() - 1) as f64).sqrt();
     let (lo, hi) = (pm - 8.0 * ps, pm + 8.0 * ps);
     let chunks = total.div_ceil(CHUNK);
     let pb = stop::progress(opt.progress, chunks, "sample");

@@ -18,10 +18,7 @@ impl Stop {
     }
     /// The same flag with a deadline `secs` from now.
     pub fn with_deadline(&self, secs: f64) -> Stop {
-        Stop {
-            flag: self.flag.clone(),
-            deadline: Some(Instant::now() + Duration::from_secs_f64(secs)),
-        }
+        Stop { flag: self.flag.clone(), deadline: Some(Instant::now() + Duration::from_secs_f64(secs)) }
     }
     /// The deadline, if any.
     pub fn deadline(&self) -> Option<Instant> {
@@ -53,10 +50,8 @@ pub fn progress(show: bool, len: u64, what: &str) -> indicatif::ProgressBar {
     }
     let pb = indicatif::ProgressBar::new(len);
     pb.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} eta {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        indicatif::ProgressStyle::with_template("{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     pb.set_message(what.to_string());
     pb

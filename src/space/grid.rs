@@ -41,77 +41,43 @@ impl Points {
     /// Points from flat coordinates (`m` per point). `m` must be even and >= 2.
     pub fn new(m: usize, coords: Vec<f64>) -> Result<Points> {
         if m < 2 || !m.is_multiple_of(2) {
-            return Err(Error::invalid(
-                "dim",
-                format!("{m}: the dimension must be even and >= 2"),
-            ));
+            return Err(Error::invalid("dim", format!("{m}: the dimension must be even and >= 2")));
         }
         if m / 2 > phasetsp_kernels::trajectory::MAX_AXES {
             return Err(Error::invalid("dim", format!("{m}: at most 32 dimensions")));
         }
         if !coords.len().is_multiple_of(m) {
-            return Err(Error::invalid(
-                "points",
-                "coordinate count is not a multiple of m",
-            ));
+            return Err(Error::invalid("points", "coordinate count is not a multiple of m"));
         }
         if let Some(p) = coords.iter().position(|c| !c.is_finite()) {
-            return Err(Error::invalid(
-                "points",
-                format!("point {} has a non-finite coordinate", p / m),
-            ));
+            return Err(Error::invalid("points", format!("point {} has a non-finite coordinate", p / m)));
         }
         Ok(Points { m, coords })
     }
 
     /// A grid of `n^m` points. `ranges` gives `(lo, hi)` per axis (`m` entries, positions then
     /// velocities) or one for all; default `[-1, 1]`.
-    pub fn grid(
-        m: usize,
-        n: usize,
-        kind: GridKind,
-        seed: u64,
-        ranges: Option<&[(f64, f64)]>,
-    ) -> Result<Points> {
+    pub fn grid(m: usize, n: usize, kind: GridKind, seed: u64, ranges: Option<&[(f64, f64)]>) -> Result<Points> {
         if m < 2 || !m.is_multiple_of(2) {
-            return Err(Error::invalid(
-                "dim",
-                format!("{m}: the dimension must be even and >= 2"),
-            ));
+            return Err(Error::invalid("dim", format!("{m}: the dimension must be even and >= 2")));
         }
         if n < 2 {
-            return Err(Error::invalid(
-                "n",
-                format!("{n}: need at least 2 points per axis"),
-            ));
+            return Err(Error::invalid("n", format!("{n}: need at least 2 points per axis")));
         }
-        let count = (n as u64)
-            .checked_pow(m as u32)
-            .filter(|&c| c <= MAX_GRID_POINTS);
+        let count = (n as u64).checked_pow(m as u32).filter(|&c| c <= MAX_GRID_POINTS);
         let Some(count) = count else {
-            return Err(Error::invalid(
-                "n",
-                format!("{n}^{m} points is more than the {MAX_GRID_POINTS} a grid may have"),
-            ));
+            return Err(Error::invalid("n", format!("{n}^{m} points is more than the {MAX_GRID_POINTS} a grid may have")));
         };
         let count = count as usize;
         let rs: Vec<(f64, f64)> = match ranges {
             None => vec![(-1.0, 1.0); m],
             Some([r]) => vec![*r; m],
             Some(r) if r.len() == m => r.to_vec(),
-            Some(r) => {
-                return Err(Error::invalid(
-                    "range",
-                    format!("{} ranges given, need 1 or {m}", r.len()),
-                ))
-            }
+            Some(r) => return Err(Error::invalid("range", format!("{} ranges given, need 1 or {m}", r.len()))),
         };
         for (a, &(lo, hi)) in rs.iter().enumerate() {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(Error::invalid(
-                    "range",
-                    format!("axis {a}: need finite lo < hi"),
-                ));
+                return Err(Error::invalid("range", format!("axis {a}: need finite lo < hi")));
             }
         }
         let k = m / 2;

@@ -58,11 +58,7 @@ pub struct Histogram {
 impl Distribution {
     /// An empty accumulator with `bins` bins over `[lo, hi]`.
     pub fn new(lo: f64, hi: f64, bins: usize) -> Distribution {
-        let (lo, hi) = if hi > lo {
-            (lo, hi)
-        } else {
-            (lo - 0.5, lo + 0.5)
-        };
+        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
         Distribution {
             count: 0,
             shift: 0.5 * (lo + hi),
@@ -87,11 +83,7 @@ impl Distribution {
         self.max = self.max.max(v);
         let nb = self.bins.len();
         let f = (v - self.lo) / (self.hi - self.lo) * nb as f64;
-        let b = if f <= 0.0 {
-            0
-        } else {
-            (f as usize).min(nb - 1)
-        };
+        let b = if f <= 0.0 { 0 } else { (f as usize).min(nb - 1) };
         self.bins[b] += 1;
     }
 
@@ -119,28 +111,16 @@ impl Distribution {
     pub fn summary(&self) -> Summary {
         let n = self.count as f64;
         let mean_d = if self.count > 0 { self.sum / n } else { 0.0 };
-        let var = if self.count > 1 {
-            ((self.sumsq - n * mean_d * mean_d) / (n - 1.0)).max(0.0)
-        } else {
-            0.0
-        };
+        let var = if self.count > 1 { ((self.sumsq - n * mean_d * mean_d) / (n - 1.0)).max(0.0) } else { 0.0 };
         let qs = [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99];
         let quantiles = qs.iter().map(|&q| (q, self.quantile(q))).collect();
         Summary {
             count: self.count,
-            mean: if self.count > 0 {
-                self.shift + mean_d
-            } else {
-                f64::NAN
-            },
+            mean: if self.count > 0 { self.shift + mean_d } else { f64::NAN },
             sd: var.sqrt(),
             min: self.min,
             max: self.max,
-            histogram: Histogram {
-                lo: self.lo,
-                hi: self.hi,
-                counts: self.bins.clone(),
-            },
+            histogram: Histogram { lo: self.lo, hi: self.hi, counts: self.bins.clone() },
             quantiles,
         }
     }
@@ -169,11 +149,7 @@ impl Distribution {
 pub fn summarize(values: &[f64], bins: usize) -> Summary {
     let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let (lo, hi) = if values.is_empty() {
-        (0.0, 1.0)
-    } else {
-        (lo, hi)
-    };
+    let (lo, hi) = if values.is_empty() { (0.0, 1.0) } else { (lo, hi) };
     let mut d = Distribution::new(lo, hi, bins);
     for &v in values {
         d.push(v);
