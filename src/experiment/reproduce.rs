@@ -162,7 +162,7 @@ impl Ctx<'_> {
         self.cfg.out.join(name)
     }
     fn opts(&self) -> Options {
-        Options { seed: self.cfg.seed, progress: self.cfg.progress, bins: 60, ..Options::default() }
+        Options { seed: self.cfg.seed, progress: self.cfg.progress, bins: 80, ..Options::default() }
     }
     fn scale(&self, full: u64) -> u64 {
         if self.cfg.quick {
@@ -428,7 +428,7 @@ fn six_d(cx: &mut Ctx<'_>, sp: &Space) -> Result<Vec<TableRow>> {
             let tag = format!("{} {}", model_name(model), cost_name(cost));
             let d = sa.distribution.clone().unwrap();
             let nn_many = nn_runs(&m, &opt, tie_runs)?;
-            tie_series.push((format!("{tag}"), nn_many.ties.as_ref().unwrap().histogram.clone()));
+            tie_series.push((tag.clone(), nn_many.ties.as_ref().unwrap().histogram.clone()));
             res.insert(format!("{}_{}_ties", model_name(model), cost_name(cost)), serde_json::to_value(&nn_many.ties).unwrap_or_default());
             if model == Model::Paper {
                 let f = cx.fig(&format!("fig11_{}_{}_{}_nn_vs_sample.svg", sp.slug, model_name(model), cost_name(cost)));

@@ -105,44 +105,53 @@ pub fn phase_path(path: &Path, pts: &Points, order: &[u32], spec: &CostSpec, tit
     })
 }
 
-/// Overlaid histograms (each a normalised density) with fitted normal curves.
+/// Overlaid histograms with fitted normal curves. Each series is scaled to its own peak (the
+/// paper scales NN results "by area to visually match"), so narrow and wide distributions can
+/// be seen together; the x range spans the observed minimum to maximum.
 pub fn histograms(path: &Path, series: &[(&str, &Summary)], title: &str, xlabel: &str) -> Result<()> {
-    let lo = series.iter().map(|s| s.1.histogram.lo).fold(f64::INFINITY, f64::min);
-    let hi = series.iter().map(|s| s.1.histogram.hi).fold(f64::NEG_INFINITY, f64::max);
-    let dens = |s: &Summary| -> Vec<(f64, f64, f64)> {
+    let lo = series.iter().map(|s| s.1.min).fold(f64::INFINITY, f64::min);
+    let hi = series.iter().map(|s| s.1.max).fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = if hi > lo { (lo - 0.03 * (hi - lo), hi + 0.03 * (hi - lo)) } else { (lo - 1.0, lo + 1.0) };
+    // (left, right, density) of every non-empty bin, and the density's peak.
+    let dens = |s: &Summary| -> (Vec<(f64, f64, f64)>, f64) {
         let nb = s.histogram.counts.len() as f64;
         let w = (s.histogram.hi - s.histogram.lo) / nb;
         let total = s.count.max(1) as f64;
-        s.histogram
+        let bins: Vec<(f64, f64, f64)> = s
+            .histogram
             .counts
             .iter()
             .enumerate()
+            .filter(|(_, &c)| c > 0)
             .map(|(b, &c)| (s.histogram.lo + b as f64 * w, s.histogram.lo + (b + 1) as f64 * w, c as f64 / total / w.max(1e-300)))
-            .collect()
+            .collect();
+        let peak = bins.iter().map(|b| b.2).fold(0.0, f64::max).max(1e-300);
+        (bins, peak)
     };
-    let ymax = series.iter().flat_map(|s| dens(s.1)).map(|d| d.2).fold(0.0, f64::max).max(1e-12) * 1.1;
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
     with_svg(path, |root| {
-        let (l, h) = if hi > lo { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
         let mut ch = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(l..h, 0.0..ymax)?;
-        ch.configure_mesh().x_desc(xlabel).y_desc("density").draw()?;
+            .build_cartesian_2d(lo..hi, 0.0..1.25)?;
+        ch.configure_mesh().x_desc(xlabel).y_desc("frequency (scaled to each series' peak)").draw()?;
         for (i, (name, s)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
-            ch.draw_series(dens(s).into_iter().map(|(a, b, d)| Rectangle::new([(a, 0.0), (b, d)], col.mix(0.35).filled())))?
-                .label(format!("{name} (n = {})", s.count))
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], col.filled()));
+            let (bins, peak) = dens(s);
+            ch.draw_series(
+                bins.into_iter().map(|(a, b, d)| Rectangle::new([(a.max(lo), 0.0), (b.min(hi), d / peak)], col.mix(0.35).filled())),
+            )?
+            .label(format!("{name} (n = {}, mean {:.3}, sd {:.3})", s.count, s.mean, s.sd))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], col.filled()));
             if s.sd > 0.0 {
                 let (mu, sd) = (s.mean, s.sd);
-                let curve = (0..=200).map(|t| {
-                    let x = s.histogram.lo + (s.histogram.hi - s.histogram.lo) * t as f64 / 200.0;
-                    (x, (-(x - mu).powi(2) / (2.0 * sd * sd)).exp() / (sd * (2.0 * std::f64::consts::PI).sqrt()))
+                let curve = (0..=300).map(|t| {
+                    let x = lo + (hi - lo) * t as f64 / 300.0;
+                    (x, (-(x - mu).powi(2) / (2.0 * sd * sd)).exp() / (sd * (2.0 * std::f64::consts::PI).sqrt()) / peak)
                 });
-                ch.draw_series(LineSeries::new(curve, col.stroke_width(2)))?;
+                ch.draw_series(LineSeries::new(curve.filter(|p| p.1 <= 1.25), col.stroke_width(2)))?;
             }
         }
         ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;

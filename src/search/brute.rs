@@ -2,8 +2,8 @@
 //! exact minimum, every optimal order (count and the first few) and the full cost distribution.
 //!
 //! Parallel over two-node prefixes (rayon); each task runs the kernel's depth-first enumeration
-//! with running prefix sums. With a histogram, a second pass bins the costs over the exact
-//! `[min, max]` found by the first.
+//! with running prefix sums, in one pass: the histogram's range, the exact `[min, max]`, comes
+//! from dynamic programming beforehand.
 
 use super::{stop, Options, SearchResult};
 use crate::error::{Error, Result};
@@ -27,6 +27,7 @@ const TIE: f64 = 1e-9;
 #[derive(Clone)]
 struct Acc {
     best: f64,
+    cut: f64,
     count: u64,
     paths: Vec<Vec<u32>>,
     dist: Distribution,
@@ -34,15 +35,16 @@ struct Acc {
 
 impl Acc {
     fn new(lo: f64, hi: f64, bins: usize) -> Acc {
-        Acc { best: f64::INFINITY, count: 0, paths: Vec::new(), dist: Distribution::new(lo, hi, bins) }
+        Acc { best: f64::INFINITY, cut: f64::INFINITY, count: 0, paths: Vec::new(), dist: Distribution::new(lo, hi, bins) }
     }
     #[inline(always)]
     fn leaf(&mut self, s: f64, p: &[u32]) {
         self.dist.push(s);
-        let tol = if self.best.is_finite() { TIE * self.best.abs() } else { 0.0 };
-        if s <= self.best + tol {
+        if s <= self.cut {
+            let tol = if self.best.is_finite() { TIE * self.best.abs() } else { 0.0 };
             if s < self.best - tol {
                 self.best = s;
+                self.cut = s + TIE * s.abs();
                 self.count = 0;
                 self.paths.clear();
             }
@@ -57,6 +59,7 @@ impl Acc {
         let tol = if self.best.is_finite() && o.best.is_finite() { TIE * self.best.abs().min(o.best.abs()) } else { 0.0 };
         if o.best < self.best - tol {
             self.best = o.best;
+            self.cut = o.cut;
             self.count = o.count;
             self.paths = o.paths;
         } else if (o.best - self.best).abs() <= tol {
@@ -132,18 +135,11 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         (acc, stopped)
     };
     let tasks = if small { 1 } else { prefixes(n, obj).len() as u64 };
-    let passes = if opt.bins > 1 { 2 } else { 1 };
-    let pb = stop::progress(opt.progress, tasks * passes, "brute");
-    // Pass 1: exact min/max, optimum, moments (one bin). Pass 2: the histogram over [min, max].
-    let (mut acc, mut stopped) = run(0.0, 1.0, 1, &pb);
-    if passes == 2 && !stopped {
-        let s = acc.dist.summary();
-        let (a2, st2) = run(s.min, s.max, opt.bins, &pb);
-        if !st2 {
-            acc.dist = a2.dist;
-        }
-        stopped |= st2;
-    }
+    let pb = stop::progress(opt.progress, tasks, "brute");
+    // The histogram spans the exact [min, max], known beforehand from dynamic programming on
+    // the costs and on their negation, so one pass suffices.
+    let (lo, hi) = if opt.bins > 1 { exact_range(m, obj, opt)? } else { (0.0, 1.0) };
+    let (acc, stopped) = run(lo, hi, opt.bins.max(1), &pb);
     pb.finish_and_clear();
     let summary = acc.dist.summary();
     let mut r = SearchResult::basic("brute", m, obj, acc.best, acc.paths.first().cloned().unwrap_or_default(), t0.elapsed().as_secs_f64());
@@ -153,8 +149,18 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     r.distribution = Some(summary);
     r.optimal_count = Some(acc.count);
     r.optimal_paths = Some(acc.paths);
-    r.evaluations = (total * passes as f64) as u64;
+    r.evaluations = total as u64;
     Ok(r)
+}
+
+/// Cheapest and dearest order, by Held-Karp on the costs and on their negation.
+fn exact_range(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<(f64, f64)> {
+    let plain = Options { progress: false, bins: 0, ..opt.clone() };
+    let lo = super::held_karp::solve(m, obj, &plain)?.cost;
+    let neg: Vec<f64> = m.data().iter().map(|v| -v).collect();
+    let nm = CostMatrix::from_vec(m.n(), neg, m.meta.clone())?;
+    let hi = -super::held_karp::solve(&nm, obj, &plain)?.cost;
+    Ok((lo, hi))
 }
 
 /// "3.2 s", "4.1 min", "2.3 h", "5.0 years".

@@ -22,6 +22,7 @@ pub struct Distribution {
     max: f64,
     lo: f64,
     hi: f64,
+    scale: f64,
     bins: Vec<u64>,
 }
 
@@ -68,6 +69,7 @@ impl Distribution {
             max: f64::NEG_INFINITY,
             lo,
             hi,
+            scale: bins.max(1) as f64 / (hi - lo),
             bins: vec![0; bins.max(1)],
         }
     }
@@ -82,8 +84,12 @@ impl Distribution {
         self.min = self.min.min(v);
         self.max = self.max.max(v);
         let nb = self.bins.len();
-        let f = (v - self.lo) / (self.hi - self.lo) * nb as f64;
-        let b = if f <= 0.0 { 0 } else { (f as usize).min(nb - 1) };
+        if nb == 1 {
+            self.bins[0] += 1;
+            return;
+        }
+        // Negative and NaN saturate to bin 0 in the cast; large values clamp to the last bin.
+        let b = (((v - self.lo) * self.scale) as usize).min(nb - 1);
         self.bins[b] += 1;
     }
 
