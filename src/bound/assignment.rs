@@ -107,6 +107,11 @@ impl Assignment {
         self.augment(r + 1, c)
     }
 
+    /// Dual potentials `(u, v)`, 0-based: `c_ij - u_i - v_j >= 0`, with equality on assigned arcs.
+    pub fn duals(&self) -> (Vec<f64>, Vec<f64>) {
+        (self.u[1..].to_vec(), self.v[1..].to_vec())
+    }
+
     /// `succ[i]` = column assigned to row `i` (0-based).
     pub fn successors(&self) -> Vec<usize> {
         let mut s = vec![0; self.n];

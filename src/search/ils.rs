@@ -16,7 +16,7 @@ use std::collections::VecDeque;
 /// Separates this method's random streams from other methods' under one seed.
 const SALT: u64 = 0x11_5EED;
 /// Longest run of points a kick shuffles.
-pub const KICK_SEGMENT: usize = 10;
+pub const KICK_SEGMENT: usize = 20;
 /// Kicks without a new best, per node, after which a worse tour is accepted.
 pub const STALL_PER_NODE: u64 = 20;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.

@@ -159,9 +159,20 @@ pub struct Neighbours {
 }
 
 impl Neighbours {
-    /// Builds K-lists (parallel over nodes).
+    /// Builds K-lists by cost (parallel over nodes).
     pub fn new<C: ArcCost>(c: &C, k: usize) -> Neighbours {
-        let n = c.len();
+        Self::by_key(c.len(), k, &|i, j| c.c(i, j))
+    }
+
+    /// Builds K-lists by the assignment problem's reduced costs `c_ij - u_i - v_j`: arcs that
+    /// the assignment bound finds cheap relative to their endpoints come first (the asymmetric
+    /// analogue of LKH's alpha-nearness).
+    pub fn reduced<C: ArcCost>(c: &C, k: usize, u: &[f64], v: &[f64]) -> Neighbours {
+        Self::by_key(c.len(), k, &|i, j| c.c(i, j) - u[i] - v[j])
+    }
+
+    fn by_key(n: usize, k: usize, key: &(dyn Fn(usize, usize) -> f64 + Sync)) -> Neighbours {
+        let c = Keyed { n, key };
         let k = k.min(n.saturating_sub(1));
         let pick = |key: &dyn Fn(usize) -> f64, me: usize| {
             let mut idx: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
@@ -176,6 +187,20 @@ impl Neighbours {
         let out = (0..n).into_par_iter().map(|a| pick(&|x| c.c(a, x), a)).collect();
         let ins = (0..n).into_par_iter().map(|b| pick(&|x| c.c(x, b), b)).collect();
         Neighbours { out, ins }
+    }
+}
+
+struct Keyed<'a> {
+    n: usize,
+    key: &'a (dyn Fn(usize, usize) -> f64 + Sync),
+}
+
+impl ArcCost for Keyed<'_> {
+    fn len(&self) -> usize {
+        self.n
+    }
+    fn c(&self, i: usize, j: usize) -> f64 {
+        (self.key)(i, j)
     }
 }
 
@@ -335,9 +360,9 @@ pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: Mov
 /// Neighbour-list length for `n` nodes.
 pub fn neighbour_k(n: usize) -> usize {
     if n <= 1000 {
-        10
-    } else {
         8
+    } else {
+        6
     }
 }
 
@@ -378,7 +403,19 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let n = m.n();
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     let init = starts(m, obj, opt, runs)?;
-    let nb = Neighbours::new(c, neighbour_k(c.len()));
+    // Candidate lists by assignment reduced costs where the assignment problem is affordable.
+    let nb = if c.len() <= 5000 {
+        let (big, w) = crate::bound::tour_matrix(m, obj);
+        match crate::bound::assignment::Assignment::solve(big, &w) {
+            Some(ap) => {
+                let (u, v) = ap.duals();
+                Neighbours::reduced(c, neighbour_k(c.len()), &u, &v)
+            }
+            None => Neighbours::new(c, neighbour_k(c.len())),
+        }
+    } else {
+        Neighbours::new(c, neighbour_k(c.len()))
+    };
     let eps = eps_for(m);
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
