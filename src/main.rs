@@ -239,6 +239,7 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Cmd::Solve { inst, search: s, method } => {
+            set_threads(s.threads)?;
             let i = inst.resolve()?;
             let obj = s.objective.unwrap_or(i.default_objective);
             let opt = options(&s, inst.seed)?;
@@ -325,7 +326,6 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
 }
 
 fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
-    set_threads(s.threads)?;
     let start = match s.start.as_str() {
         "nn" => Start::Nn,
         "random" => Start::Random,

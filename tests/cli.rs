@@ -102,3 +102,15 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     }
 }
+
+#[test]
+fn threads_option_works_for_every_search_command() {
+    let one =
+        json(&["solve", "--dim", "6", "--n", "3", "--method", "ils", "--iterations", "50", "--runs", "2", "--threads", "1", "--json"]);
+    let two =
+        json(&["solve", "--dim", "6", "--n", "3", "--method", "ils", "--iterations", "50", "--runs", "2", "--threads", "2", "--json"]);
+    assert_eq!(one["threads"], 1);
+    assert_eq!(two["threads"], 2);
+    assert_eq!(one["cost"], two["cost"]);
+    assert_eq!(one["path"], two["path"]);
+}

@@ -106,7 +106,7 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
 }
 
 /// Best Lagrangian bound found by subgradient ascent on the tour matrix `w` (`n x n`,
-/// diagonal `+inf`), started from the assignment solution's duals-free point `pi = 0`.
+/// diagonal `+inf`), started from the assignment problem's row duals (`pi = -u`).
 pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budget: Duration) -> f64 {
     if n < 2 {
         return 0.0;
@@ -115,10 +115,14 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
     // a cheap stand-in is nearest neighbour on w.
     let ub = nn_tour(n, w).max(ap.cost(w));
     let root = 0;
-    let mut pi = vec![0.0; n];
+    // Warm start from the assignment duals: with pi = -u the arc i -> j costs c_ij - u_i >= v_j,
+    // so L(pi) starts near the assignment bound instead of far below it.
+    let (u, _) = ap.duals();
+    let mut pi: Vec<f64> = u.iter().map(|x| -x).collect();
     let mut c = w.to_vec();
     let mut best = f64::NEG_INFINITY;
-    let mut lambda = 2.0;
+    // Small first steps: large ones drive pi where the arborescences need many contractions.
+    let mut lambda: f64 = 0.5;
     let mut stale = 0;
     for _ in 0..MAX_ITER {
         if t0.elapsed() > budget {
