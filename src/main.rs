@@ -350,7 +350,7 @@ fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
         max_memory: None,
         force: s.force,
         iterations: s.iterations,
-        keep_samples: 0,
+        keep_samples: 10_000,
         progress: !s.json && std::io::stderr().is_terminal(),
         stop,
     })

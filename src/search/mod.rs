@@ -237,6 +237,9 @@ pub struct SearchResult {
     /// Kept sampled costs (sample with `keep_samples`).
     #[serde(skip)]
     pub samples: Vec<f64>,
+    /// Q-Q points `(normal quantile, standardised cost)` of the kept samples (sample).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub qq: Option<Vec<(f64, f64)>>,
     /// Arc-cost lookups spent (approximate), for equal-effort comparisons.
     pub evaluations: u64,
     /// Set when the search stopped early (time limit or interrupt).
@@ -262,6 +265,7 @@ impl SearchResult {
             optimal_paths: None,
             run_costs: Vec::new(),
             samples: Vec::new(),
+            qq: None,
             evaluations: 0,
             interrupted: false,
         }

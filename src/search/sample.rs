@@ -99,6 +99,9 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let mut r = SearchResult::basic("sample", m, obj, best.0, best.1, t0.elapsed().as_secs_f64());
     r.runs = Some(RunStats::from_summary(&s));
     r.evaluations = s.count * n as u64;
+    if !kept.is_empty() {
+        r.qq = Some(crate::stats::normal::qq_points(&kept, s.mean, s.sd, 200));
+    }
     r.distribution = Some(s);
     r.samples = kept;
     r.interrupted = stopped;
