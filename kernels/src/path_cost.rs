@@ -97,3 +97,42 @@ mod tests {
         assert_eq!(walk_cost(&d, &[3, 0, 1, 2, 3]), 5.0);
     }
 }
+
+/// Fisher-Yates shuffle of `perm` drawing 64-bit words from `next`. Each index comes from
+/// Lemire's multiply-shift (`(x * (i + 1)) >> 64`), one word per element and no division; its
+/// bias is below `len / 2^64` (4e-17 for 729 points), far under any sampling error.
+#[inline]
+pub fn shuffle<F: FnMut() -> u64>(perm: &mut [u32], mut next: F) {
+    for i in (1..perm.len()).rev() {
+        let j = ((u128::from(next()) * (i as u128 + 1)) >> 64) as usize;
+        perm.swap(i, j);
+    }
+}
+
+#[cfg(test)]
+mod shuffle_tests {
+    use super::shuffle;
+
+    #[test]
+    fn shuffle_is_a_permutation_and_spreads_evenly() {
+        let mut s = 88172645463325252u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let mut first = [0u32; 5];
+        for _ in 0..50_000 {
+            let mut p = [0u32, 1, 2, 3, 4];
+            shuffle(&mut p, &mut next);
+            let mut q = p;
+            q.sort();
+            assert_eq!(q, [0, 1, 2, 3, 4]);
+            first[p[0] as usize] += 1;
+        }
+        for c in first {
+            assert!((c as f64 - 10_000.0).abs() < 400.0, "{first:?}");
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! Uniform random paths (Fisher-Yates on xoshiro), streamed into a [`Distribution`]: count,
+//! Uniform random paths (Fisher-Yates on xoshiro, the kernel's division-free shuffle), streamed into a [`Distribution`]: count,
 //! mean, sd, min, max, histogram; the best path; optionally the first costs kept for Q-Q plots.
 //! Chunk `c` of samples draws from `task_rng(seed, c)`, so results do not depend on threads.
 
@@ -7,7 +7,9 @@ use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
 use crate::stats::Distribution;
+use phasetsp_kernels::path_cost::shuffle;
 use rand::seq::SliceRandom;
+use rand::RngCore;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -58,7 +60,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
                 let mut kept = Vec::new();
                 let count = CHUNK.min(total - c * CHUNK);
                 for s in 0..count {
-                    perm.shuffle(&mut rng);
+                    shuffle(&mut perm, || rng.next_u64());
                     let v = path::cost(m, obj, &perm);
                     d.push(v);
                     if v < best.0 {
