@@ -8,6 +8,7 @@ limit=${1:-60}
 cargo build --release -q
 B=target/release/phasetsp
 out="perf/runs/$(date +%F)-$(hostname -s 2>/dev/null || echo machine)-exact"
+if [ -e "$out" ]; then k=2; while [ -e "$out-$k" ]; do k=$((k + 1)); done; out="$out-$k"; fi
 mkdir -p "$out"
 csv="$out/raw.csv"
 echo "instance,objective,n,cost,lower_bound,optimal,seconds,known_optimum" > "$csv"

@@ -24,6 +24,8 @@ cargo build --release -q
 B=target/release/phasetsp
 PY=perf/peers/.venv/bin/python
 out="perf/runs/$(date +%F)-$(hostname -s 2>/dev/null || echo machine)"
+# Never overwrite an earlier record: add a counter.
+if [ -e "$out" ]; then k=2; while [ -e "$out-$k" ]; do k=$((k + 1)); done; out="$out-$k"; fi
 mkdir -p "$out/instances"
 raw="$out/raw.csv"
 echo "instance,objective,solver,budget,seed,cost,seconds,status" > "$raw"
