@@ -17,6 +17,15 @@ pub const BUDGET: Duration = Duration::from_secs(10);
 /// Minimum spanning arborescence rooted at `root` of the dense `n x n` matrix `c`
 /// (`+inf` = no arc): `(cost, parent)` with `parent[root] = root`. `None` if none exists.
 pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<usize>)> {
+    let mut budget = WORK_BYTES;
+    contract(n, root, c, &mut budget)
+}
+
+/// Memory the nested contractions may hold at once; past it the arborescence is abandoned
+/// (`None`) rather than exhausting memory (each level keeps an m x m matrix while it recurses).
+pub const WORK_BYTES: u128 = 2 << 30;
+
+fn contract(n: usize, root: usize, c: &[f64], budget: &mut u128) -> Option<(f64, Vec<usize>)> {
     if n == 1 {
         return Some((0.0, vec![root]));
     }
@@ -76,6 +85,11 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
     }
     // Contracted matrix; remember which original arc realises each contracted arc.
     let m = ncomp;
+    let need = (m as u128) * (m as u128) * 24;
+    if need > *budget {
+        return None;
+    }
+    *budget -= need;
     let mut cc = vec![f64::INFINITY; m * m];
     let mut arg = vec![(0usize, 0usize); m * m];
     for u in 0..n {
@@ -91,7 +105,7 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
             }
         }
     }
-    let (_, sub) = min_arborescence(m, comp[root], &cc)?;
+    let (_, sub) = contract(m, comp[root], &cc, budget)?;
     let mut parent = inn;
     parent[root] = root;
     for b in 0..m {

@@ -31,7 +31,7 @@ pub fn tour_matrix(m: &CostMatrix, obj: Objective) -> (usize, Vec<f64>) {
 pub struct Bounds {
     /// Assignment-problem bound.
     pub assignment: f64,
-    /// Lagrangian 1-arborescence bound.
+    /// Lagrangian 1-arborescence bound (null when no ascent step fitted the time and memory budget).
     pub lagrangian: f64,
     /// Wall-clock seconds for both.
     pub seconds: f64,

@@ -60,6 +60,31 @@ pub struct Row {
     pub costs: Vec<f64>,
 }
 
+impl Row {
+    /// The unscored row of a search result (Z statistics filled by [`score`]).
+    pub fn of(method: &str, r: &search::SearchResult) -> Row {
+        let costs = if r.run_costs.is_empty() { vec![r.cost] } else { r.run_costs.clone() };
+        let stats = r.runs.clone().unwrap_or_else(|| RunStats::of(&costs));
+        Row {
+            method: method.to_string(),
+            count: stats.count,
+            mean: stats.mean,
+            min: stats.min.min(r.cost),
+            max: stats.max,
+            sd: stats.sd,
+            z: None,
+            z_min: None,
+            z_max: None,
+            p_c: None,
+            p_ln: None,
+            seconds: r.seconds,
+            evaluations: r.evaluations,
+            path: r.path.clone(),
+            costs,
+        }
+    }
+}
+
 /// The comparison table.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Comparison {
@@ -107,25 +132,7 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
             }
         }
         let r = search::run(m, obj, method, &opt)?;
-        let costs = if r.run_costs.is_empty() { vec![r.cost] } else { r.run_costs.clone() };
-        let stats = r.runs.clone().unwrap_or_else(|| RunStats::of(&costs));
-        rows.push(Row {
-            method: method.name().to_string(),
-            count: stats.count,
-            mean: stats.mean,
-            min: stats.min.min(r.cost),
-            max: stats.max,
-            sd: stats.sd,
-            z: None,
-            z_min: None,
-            z_max: None,
-            p_c: None,
-            p_ln: None,
-            seconds: r.seconds,
-            evaluations: r.evaluations,
-            path: r.path,
-            costs,
-        });
+        rows.push(Row::of(method.name(), &r));
     }
     let s = rows.iter().find(|r| r.method == "sample").cloned().expect("sample row");
     for r in rows.iter_mut().filter(|r| r.method != "sample") {

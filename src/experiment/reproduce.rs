@@ -128,28 +128,6 @@ fn model_name(m: Model) -> &'static str {
     }
 }
 
-fn row_of(method: &str, r: &SearchResult) -> Row {
-    let costs = if r.run_costs.is_empty() { vec![r.cost] } else { r.run_costs.clone() };
-    let s = r.runs.clone().unwrap_or_else(|| search::RunStats::of(&costs));
-    Row {
-        method: method.to_string(),
-        count: s.count,
-        mean: s.mean,
-        min: s.min.min(r.cost),
-        max: s.max,
-        sd: s.sd,
-        z: None,
-        z_min: None,
-        z_max: None,
-        p_c: None,
-        p_ln: None,
-        seconds: r.seconds,
-        evaluations: r.evaluations,
-        path: r.path.clone(),
-        costs,
-    }
-}
-
 struct Ctx<'a> {
     cfg: &'a Config,
     figures: Vec<String>,
@@ -394,15 +372,15 @@ fn six_d(cx: &mut Ctx<'_>, sp: &Space) -> Result<Vec<TableRow>> {
             let m = sp.matrix(model, cost)?;
             let sa = samples(&m, &opt, 10_000, 10_000)?;
             let nn = nn_runs(&m, &opt, 10)?;
-            let mut srow = row_of("sample", &sa);
-            let mut nrow = row_of("nn", &nn);
+            let mut srow = Row::of("sample", &sa);
+            let mut nrow = Row::of("nn", &nn);
             score(&mut nrow, &srow);
             srow.sd = sa.distribution.as_ref().unwrap().sd;
             let mut list = vec![srow.clone(), nrow];
             if model == Model::Exact {
                 let iopt = Options { time_limit: Some(ils_secs), ..opt.clone() };
                 let ils = search::run(&m, Objective::Path, Method::Ils, &iopt)?;
-                let mut irow = row_of("ils", &ils);
+                let mut irow = Row::of("ils", &ils);
                 score(&mut irow, &srow);
                 list.push(irow);
                 let b = if cx.cfg.quick {

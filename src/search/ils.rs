@@ -65,7 +65,7 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
                 queue.push_back(x);
             }
         }
-        moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued);
+        moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
         stall += 1;
         if t.cost <= cur.cost + t.eps() || stall > stall_limit {
             // After a long stall the kicked tour is accepted anyway: a step out of the basin.

@@ -5,7 +5,7 @@
 //! works for both objectives. Moves evaluate to a delta without changing anything; `apply`
 //! is separate, and debug builds check every applied delta against a full recompute.
 
-use super::{ils, nearest, or_opt, sample, two_opt, Method, Options, RunStats, SearchResult, Start};
+use super::{ils, nearest, or_opt, sample, two_opt, Method, Options, RunStats, SearchResult, Start, Stop};
 use crate::error::Result;
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
@@ -310,10 +310,27 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
 
 /// Local search from the nodes in `queue` (don't-look bits: a node is re-examined only after
 /// a move touched it). Returns the number of improving moves applied.
-pub fn descend<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet, queue: &mut VecDeque<u32>, queued: &mut [bool]) -> u64 {
+pub fn descend<C: ArcCost>(
+    t: &mut Tour<'_, C>,
+    nb: &Neighbours,
+    moves: MoveSet,
+    queue: &mut VecDeque<u32>,
+    queued: &mut [bool],
+    stop: Option<&Stop>,
+) -> u64 {
     let mut applied = 0;
     let mut touched = Vec::with_capacity(8);
+    let mut popped = 0u64;
     while let Some(a) = queue.pop_front() {
+        popped += 1;
+        if popped.is_multiple_of(1024) && stop.is_some_and(Stop::done) {
+            // Stopped mid-descent: the tour is valid, only not yet a local optimum.
+            for x in queue.drain(..) {
+                queued[x as usize] = false;
+            }
+            queued[a as usize] = false;
+            break;
+        }
         queued[a as usize] = false;
         let mut best: Option<(f64, Move)> = None;
         let mut consider = |cand: Option<(f64, Move)>| {
@@ -349,13 +366,17 @@ pub fn descend<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet,
     applied
 }
 
-/// Full local search from scratch (every node queued).
-pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet) -> u64 {
+/// Full local search from scratch (every node queued); `stop` interrupts it.
+pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: MoveSet, stop: &Stop) -> u64 {
     let n = t.pos.len();
     let mut queue: VecDeque<u32> = t.w[..n].iter().copied().collect();
     let mut queued = vec![true; n];
-    descend(t, nb, moves, &mut queue, &mut queued)
+    descend(t, nb, moves, &mut queue, &mut queued, Some(stop))
 }
+
+/// Largest instance on which the assignment problem is solved for candidate lists and the
+/// patching start (its O(n^3) solve takes tens of seconds at 4,096 points).
+pub const AP_MAX: usize = 2000;
 
 /// Neighbour-list length for `n` nodes.
 pub fn neighbour_k(n: usize) -> usize {
@@ -389,7 +410,8 @@ fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize) -> Result<
         Start::Nn => {
             // The better of nearest neighbour and assignment patching.
             let nn = nearest::best_start(m, obj, opt);
-            let best = match super::patching::patched_order(m, obj) {
+            let patched = if m.n() < AP_MAX { super::patching::patched_order(m, obj) } else { None };
+            let best = match patched {
                 Some(p) if path::cost(m, obj, &p) < path::cost(m, obj, &nn) => p,
                 _ => nn,
             };
@@ -404,7 +426,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     let init = starts(m, obj, opt, runs)?;
     // Candidate lists by assignment reduced costs where the assignment problem is affordable.
-    let nb = if c.len() <= 5000 {
+    let nb = if c.len() <= AP_MAX {
         let (big, w) = crate::bound::tour_matrix(m, obj);
         match crate::bound::assignment::Assignment::solve(big, &w) {
             Some(ap) => {
@@ -430,7 +452,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
             // The walk: the dummy (node n) first for open paths; the tour as given otherwise.
             let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
             let mut t = Tour::new(c, &walk, eps);
-            let mut evals = local_search(&mut t, &nb, moves);
+            let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
             let mut stopped = false;
             if method == Method::Ils {
                 let (e, s) = ils::iterate(&mut t, &nb, opt, r as u64);

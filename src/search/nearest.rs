@@ -133,11 +133,11 @@ fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (Vec<f64>, V
     }
 }
 
-/// The best pure nearest-neighbour order (no tie randomisation) over all starts (or 64 spread
+/// The best pure nearest-neighbour order (no tie randomisation) over all starts (or 16 spread
 /// starts on large instances): the default start of the improvement methods.
 pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options) -> Vec<u32> {
     let n = m.n();
-    let starts: Vec<u32> = if n <= 2000 { (0..n as u32).collect() } else { (0..64).map(|i| (i * n / 64) as u32).collect() };
+    let starts: Vec<u32> = if n <= 2000 { (0..n as u32).collect() } else { (0..16).map(|i| (i * n / 16) as u32).collect() };
     runs(m, obj, &starts, 0.0, opt.seed).1
 }
 
