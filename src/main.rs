@@ -236,6 +236,7 @@ fn run(cli: Cli) -> Result<()> {
                 print_json(&with_instance(serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }), &i))?;
             } else {
                 println!("{c}");
+                eprintln!("{} (instance {}), {} objective", i.name, i.id, obj.name());
             }
         }
         Cmd::Solve { inst, search: s, method } => {

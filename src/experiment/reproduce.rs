@@ -485,6 +485,23 @@ pub fn markdown(r: &Report) -> String {
             diff
         ));
     }
+    s.push_str("\n### Lower bounds on the 6D grids (exact model) and the gap of the best ILS path\n\n| space | cost | bound | value | best ILS | gap |\n|---|---|---|---:|---:|---:|\n");
+    for e in r.experiments.iter().filter(|e| e.name.starts_with("6D")) {
+        for cost in ["time", "energy"] {
+            let Some(b) = e.results.get(format!("exact_{cost}_bounds")) else { continue };
+            let space = e.name.split(" (").next().unwrap_or("");
+            let ils = r
+                .table1
+                .iter()
+                .find(|t| t.space == space && t.model == "exact" && t.cost == cost && t.row.method == "ils")
+                .map(|t| t.row.min);
+            for key in ["assignment", "lagrangian"] {
+                if let (Some(v), Some(best)) = (b.get(key).and_then(|v| v.as_f64()), ils) {
+                    s.push_str(&format!("| {space} | {cost} | {key} | {v:.3} | {best:.3} | {:.3}% |\n", 100.0 * (best - v) / v));
+                }
+            }
+        }
+    }
     s.push_str("\n## Experiments\n\n");
     for e in &r.experiments {
         s.push_str(&format!(
