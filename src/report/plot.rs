@@ -6,6 +6,7 @@ use crate::error::{Error, Result};
 use crate::space::Points;
 use crate::stats::Summary;
 use phasetsp_kernels::trajectory as tj;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -29,6 +30,27 @@ fn with_svg(
         root.present().map_err(|e| err(path, e))?;
     }
     crate::error::write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The common frame: caption, margins, label areas, axis descriptions.
+fn chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    xdesc: &str,
+    ydesc: &str,
+) -> std::result::Result<Chart<'a, 'b>, Box<dyn std::error::Error>> {
+    let mut ch = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y)?;
+    ch.configure_mesh().x_desc(xdesc).y_desc(ydesc).draw()?;
+    Ok(ch)
 }
 
 /// Duration of an arc under the spec's model (the trajectory actually flown).
@@ -78,13 +100,7 @@ pub fn phase_path(path: &Path, pts: &Points, order: &[u32], spec: &CostSpec, tit
     let (x0, x1) = pad(xmin, xmax);
     let (v0, v1) = pad(vmin, vmax);
     with_svg(path, |root| {
-        let mut ch = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(x0..x1, v0..v1)?;
-        ch.configure_mesh().x_desc("x").y_desc("xdot").draw()?;
+        let mut ch = chart(root, title, x0..x1, v0..v1, "x", "xdot")?;
         for c in &curves {
             ch.draw_series(LineSeries::new(c.iter().copied(), BLUE.mix(0.6)))?;
         }
@@ -130,13 +146,7 @@ pub fn histograms(path: &Path, series: &[(&str, &Summary)], title: &str, xlabel:
     };
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
     with_svg(path, |root| {
-        let mut ch = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(lo..hi, 0.0..1.25)?;
-        ch.configure_mesh().x_desc(xlabel).y_desc("frequency (scaled to each series' peak)").draw()?;
+        let mut ch = chart(root, title, lo..hi, 0.0..1.25, xlabel, "frequency (scaled to each series' peak)")?;
         for (i, (name, s)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
             let (bins, peak) = dens(s);
@@ -165,13 +175,7 @@ pub fn qq(path: &Path, series: &[(&str, &[(f64, f64)])], title: &str) -> Result<
     let m = all.fold(3.0f64, |a, &(x, y)| a.max(x.abs()).max(y.abs())).min(12.0) * 1.05;
     let colors = [BLUE, RED, GREEN];
     with_svg(path, |root| {
-        let mut ch = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(-m..m, -m..m)?;
-        ch.configure_mesh().x_desc("normal quantile").y_desc("standardised cost").draw()?;
+        let mut ch = chart(root, title, -m..m, -m..m, "normal quantile", "standardised cost")?;
         ch.draw_series(LineSeries::new([(-m, -m), (m, m)], BLACK.mix(0.5)))?;
         for (i, (name, pts)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
@@ -195,13 +199,7 @@ pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
     let ymax = series.iter().flat_map(|s| prob(s.1)).map(|p| p.1).fold(0.0, f64::max).max(1e-9) * 1.1;
     let colors = [BLUE, RED, GREEN, MAGENTA];
     with_svg(path, |root| {
-        let mut ch = ChartBuilder::on(root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-0.05..xmax, 0.0..ymax)?;
-        ch.configure_mesh().x_desc("ln(tie-set size)").y_desc("fraction of steps").draw()?;
+        let mut ch = chart(root, title, -0.05..xmax, 0.0..ymax, "ln(tie-set size)", "fraction of steps")?;
         for (i, (name, h)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
             ch.draw_series(LineSeries::new(prob(h), col.stroke_width(2)))?
