@@ -18,7 +18,7 @@ use crate::report::plot;
 use crate::search::{self, Method, NnStarts, Options, SearchResult};
 use crate::space::{GridKind, Points};
 use crate::stats::{distribution::summarize, normal};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// What to run.
@@ -517,9 +517,4 @@ pub fn markdown(r: &Report) -> String {
         s.push_str(&format!("- [{f}]({f})\n"));
     }
     s
-}
-
-/// Where the default output goes.
-pub fn default_out() -> PathBuf {
-    Path::new("reproduce-out").to_path_buf()
 }

@@ -22,7 +22,8 @@ pub const STALL_PER_NODE: u64 = 20;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
-/// Improves `t` in place; returns (local-search moves applied, stopped by the clock/interrupt).
+/// Improves `t` in place; returns (kicks plus local-search moves applied, stopped by the clock
+/// or an interrupt rather than by the kick count).
 pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, run: u64) -> (u64, bool) {
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
@@ -82,5 +83,5 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
         }
     }
     t.clone_from(&best);
-    (moves + it, it < max_iter && opt.iterations.is_some() || stop.done())
+    (moves + it, stop.done())
 }

@@ -285,7 +285,7 @@ pub fn task_rng(seed: u64, task: u64) -> rand_xoshiro::Xoshiro256PlusPlus {
 
 /// Size up to which `exact` enumerates.
 pub const EXACT_BRUTE_MAX: usize = 9;
-/// Size up to which `exact` uses dynamic programming.
+/// Free nodes up to which `exact` uses dynamic programming.
 pub const EXACT_DP_MAX: usize = 20;
 
 /// Runs `method` on `m`.
@@ -311,10 +311,11 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
         Method::Dp => held_karp::solve(m, obj, opt),
         Method::Bnb => branch_bound::solve(m, obj, opt),
         Method::Exact => {
-            let n = m.n() + usize::from(obj == Objective::Path && m.n() > EXACT_DP_MAX);
+            // Held-Karp's table grows with the free nodes: all of them for a path, n - 1 for a tour.
+            let free = if obj == Objective::Path { m.n() } else { m.n() - 1 };
             if m.n() <= EXACT_BRUTE_MAX {
                 brute::solve(m, obj, opt)
-            } else if n <= EXACT_DP_MAX {
+            } else if free <= EXACT_DP_MAX {
                 held_karp::solve(m, obj, opt)
             } else {
                 branch_bound::solve(m, obj, opt)
