@@ -5,11 +5,20 @@
 /// Visits every ordering of `perm[depth..]` after the fixed prefix `perm[..depth]`
 /// (`depth >= 1`), whose cost so far is `cost`. `close` adds the arc back to `perm[0]`
 /// (closed tours). `leaf(cost, perm)` sees each complete ordering; `perm` is restored on return.
-#[inline]
 pub fn enumerate<F: FnMut(f64, &[u32])>(c: &[f64], n: usize, perm: &mut [u32], depth: usize, cost: f64, close: bool, leaf: &mut F) {
+    assert!(depth >= 1 && depth <= perm.len(), "depth must be in 1..=perm.len()");
+    assert!(c.len() >= n * n && perm.iter().all(|&p| (p as usize) < n), "perm must index the n x n matrix");
+    walk(c, n, perm, depth, cost, close, leaf);
+}
+
+/// The recursion of [`enumerate`], after its checks.
+#[inline]
+fn walk<F: FnMut(f64, &[u32])>(c: &[f64], n: usize, perm: &mut [u32], depth: usize, cost: f64, close: bool, leaf: &mut F) {
     let len = perm.len();
-    debug_assert!(depth >= 1 && depth <= len);
-    let at = |i: u32, j: u32| c[i as usize * n + j as usize];
+    // SAFETY: every index is `i * n + j` with `i, j` taken from `perm`, whose entries
+    // `enumerate` checked to be < n (the recursion only permutes them), and `c` holds at least
+    // n * n entries. This removes a bounds check from each arc lookup of every path.
+    let at = |i: u32, j: u32| unsafe { *c.get_unchecked(i as usize * n + j as usize) };
     let first = perm[0];
     let last = perm[depth - 1];
     let end = |x: u32| if close { at(x, first) } else { 0.0 };
@@ -47,7 +56,7 @@ pub fn enumerate<F: FnMut(f64, &[u32])>(c: &[f64], n: usize, perm: &mut [u32], d
             for i in depth..len {
                 perm.swap(depth, i);
                 let step = at(last, perm[depth]);
-                enumerate(c, n, perm, depth + 1, cost + step, close, leaf);
+                walk(c, n, perm, depth + 1, cost + step, close, leaf);
                 perm.swap(depth, i);
             }
         }
