@@ -243,7 +243,7 @@ fn run(cli: Cli) -> Result<()> {
             set_threads(s.threads)?;
             let i = inst.resolve()?;
             let obj = s.objective.unwrap_or(i.default_objective);
-            let opt = options(&s, inst.seed)?;
+            let opt = options(&s, inst.seed, inst.limit())?;
             let r = search::run(&i.matrix, obj, method, &opt)?;
             if s.json {
                 let mut v = with_instance(serde_json::to_value(&r)?, &i);
@@ -326,7 +326,7 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
+fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Options> {
     let start = match s.start.as_str() {
         "nn" => Start::Nn,
         "random" => Start::Random,
@@ -348,7 +348,7 @@ fn options(s: &SearchArgs, seed: u64) -> Result<Options> {
         nn_starts: s.nn_starts,
         tie_tol: s.tie_tol,
         bins: s.bins,
-        max_memory: None,
+        max_memory,
         force: s.force,
         iterations: s.iterations,
         keep_samples: 10_000,

@@ -93,6 +93,7 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["matrix", "--tsplib", "/nonexistent.atsp"], "nonexistent"),
         (&["matrix", "--matrix", "Cargo.toml"], "magic"),
         (&["solve", "--dim", "2", "--n", "4", "--method", "brute"], "safe limit"),
+        (&["solve", "--dim", "2", "--n", "5", "--method", "dp", "--max-memory", "64"], "Held-Karp table"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
     ];
     for (args, want) in cases {

@@ -100,6 +100,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     }
     let small = matches!((obj, n), (Objective::Path, 0..=2) | (Objective::Tour, 0..=3));
     let c = m.data();
+    let pre = if small { Vec::new() } else { prefixes(n, obj) };
     let run = |lo: f64, hi: f64, bins: usize, pb: &indicatif::ProgressBar| -> (Acc, bool) {
         if small {
             let mut acc = Acc::new(lo, hi, bins);
@@ -111,7 +112,6 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
             }
             return (acc, false);
         }
-        let pre = prefixes(n, obj);
         let parts: Vec<Option<Acc>> = pre
             .par_iter()
             .map(|p| {
@@ -134,7 +134,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         }
         (acc, stopped)
     };
-    let tasks = if small { 1 } else { prefixes(n, obj).len() as u64 };
+    let tasks = if small { 1 } else { pre.len() as u64 };
     let pb = stop::progress(opt.progress, tasks, "brute");
     // The histogram spans the exact [min, max], known beforehand from dynamic programming on
     // the costs and on their negation, so one pass suffices.

@@ -6,6 +6,7 @@
 //! is separate, and debug builds check every applied delta against a full recompute.
 
 use super::{ils, nearest, or_opt, sample, two_opt, Method, Options, RunStats, SearchResult, Start, Stop};
+use crate::bound::assignment::Assignment;
 use crate::error::Result;
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
@@ -91,7 +92,6 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         w.push(order[0]);
         let mut t = Tour { c, pos: vec![0; order.len()], w, pre: Prefix::default(), cost: 0.0, eps };
         t.reindex(0, order.len() - 1);
-        t.pos[order[0] as usize] = 0;
         t.cost = walk_cost(c, &t.w);
         t
     }
@@ -400,7 +400,15 @@ pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> R
     }
 }
 
-fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize) -> Result<Vec<Vec<u32>>> {
+/// The tour matrix and its solved assignment problem, shared by the candidate lists and the
+/// patching start.
+struct Ap {
+    big: usize,
+    w: Vec<f64>,
+    sol: Assignment,
+}
+
+fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
     Ok(match &opt.start {
         Start::Given(p) => {
             path::validate(p, m.n())?;
@@ -410,7 +418,7 @@ fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize) -> Result<
         Start::Nn => {
             // The better of nearest neighbour and assignment patching.
             let nn = nearest::best_start(m, obj, opt);
-            let patched = if m.n() < AP_MAX { super::patching::patched_order(m, obj) } else { None };
+            let patched = ap.map(|a| super::patching::patch(m.n(), obj, a.big, &a.w, &a.sol));
             let best = match patched {
                 Some(p) if path::cost(m, obj, &p) < path::cost(m, obj, &nn) => p,
                 _ => nn,
@@ -424,20 +432,23 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let t0 = Instant::now();
     let n = m.n();
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
-    let init = starts(m, obj, opt, runs)?;
-    // Candidate lists by assignment reduced costs where the assignment problem is affordable.
-    let nb = if c.len() <= AP_MAX {
-        let (big, w) = crate::bound::tour_matrix(m, obj);
-        match crate::bound::assignment::Assignment::solve(big, &w) {
-            Some(ap) => {
-                let (u, v) = ap.duals();
-                Neighbours::reduced(c, neighbour_k(c.len()), &u, &v)
-            }
-            None => Neighbours::new(c, neighbour_k(c.len())),
+    // The assignment problem, where affordable, gives the candidate lists (reduced costs) and,
+    // through patching, a start.
+    let ap = (c.len() <= AP_MAX)
+        .then(|| {
+            let (big, w) = crate::bound::tour_matrix(m, obj);
+            Assignment::solve(big, &w).map(|sol| Ap { big, w, sol })
+        })
+        .flatten();
+    let init = starts(m, obj, opt, runs, ap.as_ref())?;
+    let nb = match &ap {
+        Some(a) => {
+            let (u, v) = a.sol.duals();
+            Neighbours::reduced(c, neighbour_k(c.len()), &u, &v)
         }
-    } else {
-        Neighbours::new(c, neighbour_k(c.len()))
+        None => Neighbours::new(c, neighbour_k(c.len())),
     };
+    drop(ap);
     let eps = eps_for(m);
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },

@@ -11,9 +11,14 @@ use crate::path::Objective;
 /// A patched tour as an order of the real nodes (open paths: cut at the dummy), or `None` if
 /// the assignment problem has no solution.
 pub fn patched_order(m: &CostMatrix, obj: Objective) -> Option<Vec<u32>> {
-    let n = m.n();
     let (big, w) = tour_matrix(m, obj);
     let ap = Assignment::solve(big, &w)?;
+    Some(patch(m.n(), obj, big, &w, &ap))
+}
+
+/// Patches a solved assignment `ap` of the tour matrix `w` (`big x big`, from
+/// [`tour_matrix`] for `n` real nodes) into one tour, returned as an order of the real nodes.
+pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -> Vec<u32> {
     let mut succ = ap.successors();
     let mut comp = vec![0usize; big];
     loop {
@@ -56,5 +61,5 @@ pub fn patched_order(m: &CostMatrix, obj: Objective) -> Option<Vec<u32>> {
         order.push(x as u32);
         x = succ[x];
     }
-    Some(order)
+    order
 }

@@ -88,13 +88,8 @@ pub fn quantile(p: f64) -> f64 {
     x - u / (1.0 + x * u / 2.0)
 }
 
-/// The paper's P_c(Z) = 1 - CDF(Z) (as printed; for negative Z the probability of a lower
-/// value is CDF(Z), see [`p_lower`]).
-pub fn p_c(z: f64) -> f64 {
-    1.0 - cdf(z)
-}
-
-/// Probability that one normal sample lies below `z`: CDF(z), computed without cancellation.
+/// Probability that one normal sample lies below `z`: CDF(z). (The paper prints its P_c as
+/// 1 - CDF(Z), the complement; its numbers use this lower tail.)
 pub fn p_lower(z: f64) -> f64 {
     cdf(z)
 }
