@@ -35,6 +35,50 @@ proptest! {
     }
 }
 
+/// The cheapest assignment by trying every permutation.
+fn assignment_by_brute_force(n: usize, c: &[f64]) -> f64 {
+    fn go(i: usize, n: usize, c: &[f64], used: &mut [bool], acc: f64, best: &mut f64) {
+        if i == n {
+            *best = best.min(acc);
+            return;
+        }
+        for j in 0..n {
+            if !used[j] && c[i * n + j].is_finite() {
+                used[j] = true;
+                go(i + 1, n, c, used, acc + c[i * n + j], best);
+                used[j] = false;
+            }
+        }
+    }
+    let mut best = f64::INFINITY;
+    go(0, n, c, &mut vec![false; n], 0.0, &mut best);
+    best
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn assignment_is_optimal_with_feasible_duals(n in 2usize..=7, range in prop_oneof![Just(2u32), Just(1000u32)], seed in any::<u64>(), dummy in any::<bool>()) {
+        use phasetsp::bound::assignment::Assignment;
+        // An open path's tour matrix: a zero row and column (the case the reductions special-case).
+        let m = random_matrix(n, range, seed);
+        let (big, w) = phasetsp::bound::tour_matrix(&m, if dummy { Objective::Path } else { Objective::Tour });
+        let a = Assignment::solve(big, &w).unwrap();
+        let want = assignment_by_brute_force(big, &w);
+        prop_assert!((a.cost(&w) - want).abs() < 1e-9, "{} vs {}", a.cost(&w), want);
+        let (u, v) = a.duals();
+        let succ = a.successors();
+        for i in 0..big {
+            for j in 0..big {
+                prop_assert!(w[i * big + j] - u[i] - v[j] >= -1e-9, "reduced cost of {i}->{j} negative");
+            }
+            prop_assert!((w[i * big + succ[i]] - u[i] - v[succ[i]]).abs() < 1e-9, "assigned arc {i} not tight");
+        }
+        let order = phasetsp::search::patching::patch(m.n(), if dummy { Objective::Path } else { Objective::Tour }, big, &w, &a);
+        prop_assert!(path::validate(&order, m.n()).is_ok());
+    }
+}
+
 #[test]
 fn brute_counts_optimal_orders_with_ties() {
     // All costs equal: every order is optimal.

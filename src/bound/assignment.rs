@@ -20,83 +20,141 @@ pub struct Assignment {
     /// `p[j]` = 1-based row assigned to 1-based column `j` (0: none).
     p: Vec<usize>,
     minv: Vec<f64>,
-    used: Vec<bool>,
     way: Vec<usize>,
+    todo: Vec<usize>,
+    reached: Vec<usize>,
 }
 
 impl Assignment {
     /// Solves from scratch on the row-major `n x n` matrix `c` (`+inf` = forbidden).
     /// `None` when no assignment exists.
     pub fn solve(n: usize, c: &[f64]) -> Option<Assignment> {
+        Self::solve_within(n, c, &crate::search::Stop::new())
+    }
+
+    /// [`Assignment::solve`], giving up (`None`) once `stop` fires.
+    pub fn solve_within(n: usize, c: &[f64], stop: &crate::search::Stop) -> Option<Assignment> {
         let mut a = Assignment {
             n,
             u: vec![0.0; n + 1],
             v: vec![0.0; n + 1],
             p: vec![0; n + 1],
             minv: vec![0.0; n + 1],
-            used: vec![false; n + 1],
             way: vec![0; n + 1],
+            todo: Vec::with_capacity(n),
+            reached: Vec::with_capacity(n),
         };
+        // Column then row reduction, and a greedy matching on the arcs they make tight (the
+        // Jonker-Volgenant start): most rows are matched before any augmenting path is searched.
+        // A constant row or column (the dummy node of an open path: zeros) would make every
+        // reduction zero, so it is left out of them and gets the largest feasible dual last.
+        let constant = |it: &mut dyn Iterator<Item = f64>| {
+            let mut fin = it.filter(|x| x.is_finite());
+            fin.next().is_none_or(|first| fin.all(|x| x == first))
+        };
+        let flat_row: Vec<bool> = (0..n).map(|i| constant(&mut c[i * n..(i + 1) * n].iter().copied())).collect();
+        let flat_col: Vec<bool> = (0..n).map(|j| constant(&mut (0..n).map(|i| c[i * n + j]))).collect();
+        for j in (0..n).filter(|&j| !flat_col[j]) {
+            let v = (0..n).filter(|&i| !flat_row[i]).map(|i| c[i * n + j]).fold(f64::INFINITY, f64::min);
+            a.v[j + 1] = if v.is_finite() { v } else { 0.0 };
+        }
+        let mut free = Vec::new();
+        let mut at_of = vec![0; n + 1];
         for i in 1..=n {
-            if !a.augment(i, c) {
+            let row = &c[(i - 1) * n..i * n];
+            let (mut best, mut at) = (f64::INFINITY, 0);
+            for j in (1..=n).filter(|&j| !flat_col[j - 1]) {
+                let r = row[j - 1] - a.v[j];
+                if r < best || (r == best && a.p[j] == 0 && a.p[at] != 0) {
+                    best = r;
+                    at = j;
+                }
+            }
+            a.u[i] = if best.is_finite() { best } else { 0.0 };
+            at_of[i] = at;
+        }
+        for j in (0..n).filter(|&j| flat_col[j]) {
+            a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
+            if !a.v[j + 1].is_finite() {
+                return None;
+            }
+        }
+        for (i, &at) in at_of.iter().enumerate().skip(1) {
+            if at != 0 && a.p[at] == 0 && c[(i - 1) * n + at - 1].is_finite() {
+                a.p[at] = i;
+            } else {
+                free.push(i);
+            }
+        }
+        for (k, i) in free.into_iter().enumerate() {
+            if (k % 16 == 15 && stop.done()) || !a.augment(i, c) {
                 return None;
             }
         }
         Some(a)
     }
 
-    /// Shortest augmenting path from free row `i` (1-based) under the current potentials.
+    /// Shortest augmenting path from free row `i` (1-based) under the current potentials:
+    /// Dijkstra over the columns not yet reached (a shrinking list), the potentials updated once
+    /// at the end from the final distances rather than at every step.
     fn augment(&mut self, i: usize, c: &[f64]) -> bool {
         let n = self.n;
         self.p[0] = i;
-        let mut j0 = 0;
+        let mut todo = std::mem::take(&mut self.todo);
+        let mut reached = std::mem::take(&mut self.reached);
+        todo.clear();
+        todo.extend(1..=n);
+        reached.clear();
         self.minv.iter_mut().for_each(|x| *x = f64::INFINITY);
-        self.used.iter_mut().for_each(|x| *x = false);
-        loop {
-            self.used[j0] = true;
+        let (mut j0, mut dist) = (0, 0.0);
+        let found = loop {
             let i0 = self.p[j0];
             let row = &c[(i0 - 1) * n..i0 * n];
-            let ui = self.u[i0];
-            let mut delta = f64::INFINITY;
-            let mut j1 = 0;
-            for j in 1..=n {
-                if !self.used[j] {
-                    let cur = row[j - 1] - ui - self.v[j];
-                    if cur < self.minv[j] {
-                        self.minv[j] = cur;
-                        self.way[j] = j0;
-                    }
-                    if self.minv[j] < delta {
-                        delta = self.minv[j];
-                        j1 = j;
-                    }
+            // The arc into j0 is tight, so a column's distance through row i0 is dist + its
+            // reduced cost from i0.
+            let base = dist - self.u[i0];
+            let (mut best, mut at) = (f64::INFINITY, usize::MAX);
+            for (k, &j) in todo.iter().enumerate() {
+                let h = base + row[j - 1] - self.v[j];
+                if h < self.minv[j] {
+                    self.minv[j] = h;
+                    self.way[j] = j0;
+                }
+                if self.minv[j] < best {
+                    best = self.minv[j];
+                    at = k;
                 }
             }
-            if !delta.is_finite() {
-                return false;
+            if !best.is_finite() {
+                break false;
             }
-            for j in 0..=n {
-                if self.used[j] {
-                    self.u[self.p[j]] += delta;
-                    self.v[j] -= delta;
-                } else {
-                    self.minv[j] -= delta;
-                }
-            }
-            j0 = j1;
+            j0 = todo.swap_remove(at);
+            dist = best;
             if self.p[j0] == 0 {
-                break;
+                break true;
+            }
+            reached.push(j0);
+        };
+        if found {
+            // Every reached column and its row move by the distance still to go after it.
+            self.u[i] += dist;
+            for &j in &reached {
+                let d = dist - self.minv[j];
+                self.u[self.p[j]] += d;
+                self.v[j] -= d;
+            }
+            loop {
+                let j1 = self.way[j0];
+                self.p[j0] = self.p[j1];
+                j0 = j1;
+                if j0 == 0 {
+                    break;
+                }
             }
         }
-        loop {
-            let j1 = self.way[j0];
-            self.p[j0] = self.p[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
-            }
-        }
-        true
+        self.todo = todo;
+        self.reached = reached;
+        found
     }
 
     /// Re-solves after the arc `r -> s` (0-based, currently assigned) became forbidden in `c`:

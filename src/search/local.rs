@@ -172,11 +172,11 @@ impl Neighbours {
     }
 
     fn by_key(n: usize, k: usize, key: &(dyn Fn(usize, usize) -> f64 + Sync)) -> Neighbours {
-        let c = Keyed { n, key };
         let k = k.min(n.saturating_sub(1));
-        let pick = |key: &dyn Fn(usize) -> f64, me: usize| {
+        // The k smallest of one row of keys, by key then index.
+        let pick = |row: &[f64], me: usize| {
             let mut idx: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
-            let cmp = |a: &u32, b: &u32| key(*a as usize).total_cmp(&key(*b as usize)).then(a.cmp(b));
+            let cmp = |a: &u32, b: &u32| row[*a as usize].total_cmp(&row[*b as usize]).then(a.cmp(b));
             if k < idx.len() {
                 idx.select_nth_unstable_by(k, cmp);
                 idx.truncate(k);
@@ -184,23 +184,33 @@ impl Neighbours {
             idx.sort_by(cmp);
             idx
         };
-        let out = (0..n).into_par_iter().map(|a| pick(&|x| c.c(a, x), a)).collect();
-        let ins = (0..n).into_par_iter().map(|b| pick(&|x| c.c(x, b), b)).collect();
+        let out = (0..n)
+            .into_par_iter()
+            .map_init(
+                || vec![0.0; n],
+                |row, a| {
+                    row.iter_mut().enumerate().for_each(|(x, r)| *r = key(a, x));
+                    pick(row, a)
+                },
+            )
+            .collect();
+        // In-lists read columns: a block of columns at a time, so each row is read in
+        // consecutive runs rather than one stride-n element per key (4x faster at 4,096 points).
+        const BLOCK: usize = 32;
+        let ins = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .flat_map_iter(|blk| {
+                let cols = blk * BLOCK..((blk + 1) * BLOCK).min(n);
+                let mut keys = vec![vec![0.0; n]; cols.len()];
+                for x in 0..n {
+                    for (col, b) in keys.iter_mut().zip(cols.clone()) {
+                        col[x] = key(x, b);
+                    }
+                }
+                keys.into_iter().zip(cols).map(|(col, b)| pick(&col, b)).collect::<Vec<_>>()
+            })
+            .collect();
         Neighbours { out, ins }
-    }
-}
-
-struct Keyed<'a> {
-    n: usize,
-    key: &'a (dyn Fn(usize, usize) -> f64 + Sync),
-}
-
-impl ArcCost for Keyed<'_> {
-    fn len(&self) -> usize {
-        self.n
-    }
-    fn c(&self, i: usize, j: usize) -> f64 {
-        (self.key)(i, j)
     }
 }
 
@@ -375,8 +385,8 @@ pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: Mov
 }
 
 /// Largest instance on which the assignment problem is solved for candidate lists and the
-/// patching start (its O(n^3) solve takes tens of seconds at 4,096 points).
-pub const AP_MAX: usize = 2000;
+/// patching start (its matrix copy takes 8 n^2 bytes: 134 MB at 4,096 points).
+pub const AP_MAX: usize = 8192;
 
 /// Neighbour-list length for `n` nodes.
 pub fn neighbour_k(n: usize) -> usize {
@@ -417,7 +427,17 @@ fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize, ap: Option
         Start::Random => (0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(),
         Start::Nn => {
             // The better of nearest neighbour and assignment patching.
-            let nn = nearest::best_start(m, obj, opt);
+            // With the assignment problem solved, patching is the start that matters (on phase-space
+            // grids it is 2-15% below the best NN path) and NN only guards against the rare case
+            // where it is not: a few starts do. Without it, NN from every start up to 2,000 points.
+            let k = if ap.is_some() {
+                16
+            } else if m.n() <= 2000 {
+                m.n()
+            } else {
+                16
+            };
+            let nn = nearest::best_start(m, obj, opt, k);
             let patched = ap.map(|a| super::patching::patch(m.n(), obj, a.big, &a.w, &a.sol));
             let best = match patched {
                 Some(p) if path::cost(m, obj, &p) < path::cost(m, obj, &nn) => p,
@@ -434,10 +454,16 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     // The assignment problem, where affordable, gives the candidate lists (reduced costs) and,
     // through patching, a start.
+    // Under a deadline it may take at most 40% of what is left (O(n^3): 0.1 s at 730 points,
+    // 1-8 s at 4,097); past that the search starts from nearest neighbour instead.
+    let ap_stop = match opt.stop.deadline() {
+        Some(d) => opt.stop.with_deadline(0.4 * d.saturating_duration_since(Instant::now()).as_secs_f64()),
+        None => opt.stop.clone(),
+    };
     let ap = (c.len() <= AP_MAX)
         .then(|| {
             let (big, w) = crate::bound::tour_matrix(m, obj);
-            Assignment::solve(big, &w).map(|sol| Ap { big, w, sol })
+            Assignment::solve_within(big, &w, &ap_stop).map(|sol| Ap { big, w, sol })
         })
         .flatten();
     let init = starts(m, obj, opt, runs, ap.as_ref())?;

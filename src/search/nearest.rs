@@ -133,11 +133,12 @@ fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (Vec<f64>, V
     }
 }
 
-/// The best pure nearest-neighbour order (no tie randomisation) over all starts (or 16 spread
-/// starts on large instances): the default start of the improvement methods.
-pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options) -> Vec<u32> {
+/// The best pure nearest-neighbour order (no tie randomisation) over `k` starts spread evenly
+/// over the points (all of them when `k >= n`): a start of the improvement methods.
+pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options, k: usize) -> Vec<u32> {
     let n = m.n();
-    let starts: Vec<u32> = if n <= 2000 { (0..n as u32).collect() } else { (0..16).map(|i| (i * n / 16) as u32).collect() };
+    let k = k.clamp(1, n);
+    let starts: Vec<u32> = (0..k).map(|i| (i * n / k) as u32).collect();
     runs(m, obj, &starts, 0.0, opt.seed).1
 }
 

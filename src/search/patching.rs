@@ -20,36 +20,65 @@ pub fn patched_order(m: &CostMatrix, obj: Objective) -> Option<Vec<u32>> {
 /// [`tour_matrix`] for `n` real nodes) into one tour, returned as an order of the real nodes.
 pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -> Vec<u32> {
     let mut succ = ap.successors();
+    let cyc = cycles(&succ);
     let mut comp = vec![0usize; big];
-    loop {
-        let cyc = cycles(&succ);
-        if cyc.len() <= 1 {
-            break;
+    for (k, c) in cyc.iter().enumerate() {
+        for &v in c {
+            comp[v] = k;
         }
-        for (k, c) in cyc.iter().enumerate() {
-            for &v in c {
-                comp[v] = k;
+    }
+    let main = (0..cyc.len()).max_by_key(|&k| cyc[k].len()).unwrap_or(0);
+    let mut inmain: Vec<bool> = comp.iter().map(|&k| k == main).collect();
+    let mut members: Vec<usize> = cyc.get(main).cloned().unwrap_or_default();
+    // Exchanging a -> a' and b -> b' for a -> b' and b -> a' merges b's cycle into a's.
+    let gain = |succ: &[usize], a: usize, b: usize| {
+        let (a2, b2) = (succ[a], succ[b]);
+        w[a * big + b2] + w[b * big + a2] - w[a * big + a2] - w[b * big + b2]
+    };
+    // best[b]: the cheapest exchange of outside node b with a node of the main cycle. Kept up to
+    // date as the main cycle grows, so the whole patching costs O(n^2), not O(n^2) per merge.
+    let mut best = vec![(f64::INFINITY, usize::MAX); big];
+    for b in (0..big).filter(|&b| !inmain[b]) {
+        for &a in &members {
+            let d = gain(&succ, a, b);
+            if d < best[b].0 {
+                best[b] = (d, a);
             }
         }
-        let main = (0..cyc.len()).max_by_key(|&k| cyc[k].len()).unwrap();
-        let mut best = (f64::INFINITY, 0, 0);
-        for &a in &cyc[main] {
-            let a2 = succ[a];
-            for b in 0..big {
-                if comp[b] == main {
-                    continue;
-                }
-                let b2 = succ[b];
-                let d = w[a * big + b2] + w[b * big + a2] - w[a * big + a2] - w[b * big + b2];
-                if d < best.0 {
-                    best = (d, a, b);
-                }
-            }
-        }
-        let (_, a, b) = best;
+    }
+    let mut left = big - members.len();
+    while left > 0 {
+        let b = (0..big).filter(|&b| !inmain[b]).min_by(|&x, &y| best[x].0.total_cmp(&best[y].0).then(x.cmp(&y))).expect("outside node");
+        // Every exchange infinite (a matrix of forbidden arcs): any partner keeps the walk whole.
+        let a = if best[b].1 == usize::MAX { members[0] } else { best[b].1 };
         let (a2, b2) = (succ[a], succ[b]);
         succ[a] = b2;
         succ[b] = a2;
+        let joined = cyc[comp[b]].clone();
+        for &v in &joined {
+            inmain[v] = true;
+        }
+        left -= joined.len();
+        members.extend_from_slice(&joined);
+        for x in (0..big).filter(|&x| !inmain[x]) {
+            if best[x].1 == a {
+                // Its best partner's successor changed: recompute over the whole main cycle.
+                best[x] = (f64::INFINITY, usize::MAX);
+                for &y in &members {
+                    let d = gain(&succ, y, x);
+                    if d < best[x].0 {
+                        best[x] = (d, y);
+                    }
+                }
+            } else {
+                for &y in joined.iter().chain(std::iter::once(&a)) {
+                    let d = gain(&succ, y, x);
+                    if d < best[x].0 {
+                        best[x] = (d, y);
+                    }
+                }
+            }
+        }
     }
     let start = if obj == Objective::Path { n } else { 0 };
     let mut order = Vec::with_capacity(big);
