@@ -148,8 +148,10 @@ struct SearchArgs {
     /// Random paths drawn by `sample`.
     #[arg(long, default_value_t = 100_000)]
     samples: u64,
-    /// Start of improvement methods: nn, random, or a file with a comma-separated order.
-    #[arg(long, default_value = "nn")]
+    /// Start of improvement methods: auto (mixed for ils, else nn), nn (the better of nearest
+    /// neighbour and assignment patching), mixed (even runs nn, odd runs random), random, or a
+    /// file with a comma-separated order.
+    #[arg(long, default_value = "auto")]
     start: String,
     /// Start rule of nearest neighbour.
     #[arg(long, value_enum, default_value_t = NnStarts::Paper)]
@@ -328,10 +330,13 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
 
 fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Options> {
     let start = match s.start.as_str() {
+        "auto" => Start::Auto,
         "nn" => Start::Nn,
+        "mixed" => Start::Mixed,
         "random" => Start::Random,
         f => {
-            let text = std::fs::read_to_string(f).with_context(|| format!("--start {f}: not nn, random or a readable file"))?;
+            let text =
+                std::fs::read_to_string(f).with_context(|| format!("--start {f}: not auto, nn, mixed, random or a readable file"))?;
             Start::Given(path::parse_list(&text)?)
         }
     };

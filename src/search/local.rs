@@ -171,6 +171,18 @@ impl Neighbours {
         Self::by_key(c.len(), k, &|i, j| c.c(i, j) - u[i] - v[j])
     }
 
+    /// Appends `o`'s entries missing from each list.
+    pub fn union(mut self, o: Neighbours) -> Neighbours {
+        for (mine, theirs) in self.out.iter_mut().zip(o.out).chain(self.ins.iter_mut().zip(o.ins)) {
+            for x in theirs {
+                if !mine.contains(&x) {
+                    mine.push(x);
+                }
+            }
+        }
+        self
+    }
+
     fn by_key(n: usize, k: usize, key: &(dyn Fn(usize, usize) -> f64 + Sync)) -> Neighbours {
         let k = k.min(n.saturating_sub(1));
         // The k smallest of one row of keys, by key then index.
@@ -388,6 +400,9 @@ pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: Mov
 /// patching start (its matrix copy takes 8 n^2 bytes: 134 MB at 4,096 points).
 pub const AP_MAX: usize = 8192;
 
+/// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
+pub const LOOSE_EXTRA: usize = 3;
+
 /// Neighbour-list length for `n` nodes.
 pub fn neighbour_k(n: usize) -> usize {
     if n <= 1000 {
@@ -410,37 +425,58 @@ pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> R
     }
 }
 
-/// The tour matrix and its solved assignment problem, shared by the candidate lists and the
-/// patching start.
+/// The assignment problem's solution, patched into a tour, and whether the bound is tight.
 struct Ap {
-    big: usize,
-    w: Vec<f64>,
-    sol: Assignment,
+    /// Dual potentials (rows, columns) of the tour matrix.
+    duals: (Vec<f64>, Vec<f64>),
+    /// The patched tour.
+    patched: Vec<u32>,
+    /// Patched cost within `TIGHT` of the bound: the assignment's arcs are nearly a tour.
+    tight: bool,
 }
 
-fn starts(m: &CostMatrix, obj: Objective, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
-    Ok(match &opt.start {
+/// A patched tour within this factor of the assignment bound counts as tight (6D N=3 energy:
+/// 1.005, random 4,096 points: 1.00001; 6D N=3 time: 1.032).
+const TIGHT: f64 = 1.01;
+
+impl Ap {
+    fn solve(m: &CostMatrix, obj: Objective, stop: &Stop) -> Option<Ap> {
+        let (big, w) = crate::bound::tour_matrix(m, obj);
+        let sol = Assignment::solve_within(big, &w, stop)?;
+        let patched = super::patching::patch(m.n(), obj, big, &w, &sol);
+        let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
+        Some(Ap { duals: sol.duals(), patched, tight })
+    }
+}
+
+fn starts(m: &CostMatrix, obj: Objective, method: Method, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
+    let start = match &opt.start {
+        // Where the assignment bound is loose its patched tour is a deep trap (6D time costs);
+        // half the runs start at random instead.
+        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => &Start::Mixed,
+        Start::Auto => &Start::Nn,
+        s => s,
+    };
+    Ok(match start {
+        Start::Mixed => {
+            let mut v = starts(m, obj, method, &Options { start: Start::Nn, ..opt.clone() }, 1, ap)?;
+            let nn = v.pop().expect("one start");
+            (0..runs).map(|r| if r % 2 == 0 { nn.clone() } else { sample::random_order(m.n(), opt.seed, r as u64) }).collect()
+        }
         Start::Given(p) => {
             path::validate(p, m.n())?;
             vec![p.clone(); runs]
         }
         Start::Random => (0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(),
-        Start::Nn => {
-            // The better of nearest neighbour and assignment patching.
-            // With the assignment problem solved, patching is the start that matters (on phase-space
-            // grids it is 2-15% below the best NN path) and NN only guards against the rare case
-            // where it is not: a few starts do. Without it, NN from every start up to 2,000 points.
-            let k = if ap.is_some() {
-                16
-            } else if m.n() <= 2000 {
-                m.n()
-            } else {
-                16
-            };
+        Start::Nn | Start::Auto => {
+            // The better of nearest neighbour and assignment patching. With the assignment
+            // problem solved, patching is the start that matters (on phase-space grids it is
+            // 2-15% below the best NN path) and NN only guards against the rare case where it is
+            // not: a few starts do. Without it, NN from every start up to 2,000 points.
+            let k = if ap.is_some() || m.n() > 2000 { 16 } else { m.n() };
             let nn = nearest::best_start(m, obj, opt, k);
-            let patched = ap.map(|a| super::patching::patch(m.n(), obj, a.big, &a.w, &a.sol));
-            let best = match patched {
-                Some(p) if path::cost(m, obj, &p) < path::cost(m, obj, &nn) => p,
+            let best = match ap {
+                Some(a) if path::cost(m, obj, &a.patched) < path::cost(m, obj, &nn) => a.patched.clone(),
                 _ => nn,
             };
             vec![best; runs]
@@ -453,26 +489,22 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let n = m.n();
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     // The assignment problem, where affordable, gives the candidate lists (reduced costs) and,
-    // through patching, a start.
-    // Under a deadline it may take at most 40% of what is left (O(n^3): 0.1 s at 730 points,
-    // 1-8 s at 4,097); past that the search starts from nearest neighbour instead.
+    // through patching, a start. Under a deadline it may take at most 40% of what is left
+    // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
+    // nearest neighbour instead.
     let ap_stop = match opt.stop.deadline() {
         Some(d) => opt.stop.with_deadline(0.4 * d.saturating_duration_since(Instant::now()).as_secs_f64()),
         None => opt.stop.clone(),
     };
-    let ap = (c.len() <= AP_MAX)
-        .then(|| {
-            let (big, w) = crate::bound::tour_matrix(m, obj);
-            Assignment::solve_within(big, &w, &ap_stop).map(|sol| Ap { big, w, sol })
-        })
-        .flatten();
-    let init = starts(m, obj, opt, runs, ap.as_ref())?;
+    let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &ap_stop) } else { None };
+    let init = starts(m, obj, method, opt, runs, ap.as_ref())?;
+    let k = neighbour_k(c.len());
     let nb = match &ap {
-        Some(a) => {
-            let (u, v) = a.sol.duals();
-            Neighbours::reduced(c, neighbour_k(c.len()), &u, &v)
-        }
-        None => Neighbours::new(c, neighbour_k(c.len())),
+        Some(a) if a.tight => Neighbours::reduced(c, k, &a.duals.0, &a.duals.1),
+        // A loose bound's reduced costs mislead on plateaus of tied costs: the plain cheapest
+        // arcs join the lists (6D N=3 time: 699.17 against 699.48 at 1 s, mean of 4 seeds).
+        Some(a) => Neighbours::reduced(c, k, &a.duals.0, &a.duals.1).union(Neighbours::new(c, LOOSE_EXTRA)),
+        None => Neighbours::new(c, k),
     };
     drop(ap);
     let eps = eps_for(m);

@@ -75,8 +75,14 @@ impl Method {
 /// Where improvement methods start.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Start {
-    /// The best of the nearest-neighbour runs (default).
+    /// `Mixed` for `ils`, `Nn` for the others (default).
+    Auto,
+    /// The better of the best nearest-neighbour path and assignment patching.
     Nn,
+    /// Even runs from `Nn`, odd runs from random orders: one basin deepened, others explored
+    /// (on 6D time costs, whose 12 distinct arc values make huge plateaus, the patching start
+    /// is a deep trap that random starts avoid; on energy costs it is nearly optimal).
+    Mixed,
     /// A uniformly random permutation per run.
     Random,
     /// A given order.
@@ -135,7 +141,7 @@ impl Default for Options {
             seed: 1,
             runs: None,
             samples: 100_000,
-            start: Start::Nn,
+            start: Start::Auto,
             nn_starts: NnStarts::Paper,
             tie_tol: 0.02,
             bins: 50,
