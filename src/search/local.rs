@@ -489,11 +489,11 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let n = m.n();
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     // The assignment problem, where affordable, gives the candidate lists (reduced costs) and,
-    // through patching, a start. Under a deadline it may take at most 40% of what is left
+    // through patching, a start. Under a deadline it may take at most 60% of what is left
     // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
     // nearest neighbour instead.
     let ap_stop = match opt.stop.deadline() {
-        Some(d) => opt.stop.with_deadline(0.4 * d.saturating_duration_since(Instant::now()).as_secs_f64()),
+        Some(d) => opt.stop.with_deadline(0.6 * d.saturating_duration_since(Instant::now()).as_secs_f64()),
         None => opt.stop.clone(),
     };
     let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &ap_stop) } else { None };
