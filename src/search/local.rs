@@ -156,6 +156,12 @@ pub struct Neighbours {
     pub out: Vec<Vec<u32>>,
     /// `ins[b]`: cheapest `x -> b`.
     pub ins: Vec<Vec<u32>>,
+    /// Evaluate only candidates whose first new arc is cheaper than the arc it replaces (the
+    /// positive-gain rule of Lin-Kernighan): about 1.5x more kicks per second. It pays where the
+    /// assignment bound is loose (6D N=3 time: 699.06 against 699.37 at 1 s, mean of 8 seeds) and
+    /// costs where it is tight and the reduced-cost lists are to be trusted whole (energy:
+    /// 2176.18 against 2175.83), so it is set only with the loose-bound lists.
+    pub prune: bool,
 }
 
 impl Neighbours {
@@ -222,7 +228,7 @@ impl Neighbours {
                 keys.into_iter().zip(cols).map(|(col, b)| pick(&col, b)).collect::<Vec<_>>()
             })
             .collect();
-        Neighbours { out, ins }
+        Neighbours { out, ins, prune: false }
     }
 }
 
@@ -263,11 +269,15 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let pos = |v: u32| t.pos[v as usize] as usize;
     // a = w_i: new arcs a -> w_{j+1} (out-list of a) and w_k -> w_{i+1} (in-list of w_{i+1}).
     let i = p;
+    // Each case keeps only first arcs that gain (c(new) < c(removed)): an improving exchange has
+    // a positive gain at one of its three cuts, and the case starting there finds it.
+    let cost = |x: u32, y: u32| t.c.c(x as usize, y as usize);
     if i < last {
         let b = t.w[i + 1];
+        let cut = cost(a, b);
         for &e in &nb.out[a as usize] {
             let pe = pos(e);
-            if pe < i + 2 {
+            if pe < i + 2 || (nb.prune && cost(a, e) >= cut) {
                 continue;
             }
             for &f in &nb.ins[b as usize] {
@@ -279,9 +289,10 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let j = p;
     if j >= 1 && j < last {
         let e = t.w[j + 1];
+        let cut = cost(a, e);
         for &g in &nb.out[a as usize] {
             let pg = pos(g);
-            if pg < j + 2 {
+            if pg < j + 2 || (nb.prune && cost(a, g) >= cut) {
                 continue;
             }
             for &x in &nb.ins[e as usize] {
@@ -293,9 +304,10 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let k = p;
     if k >= 2 {
         let g = t.w[k + 1];
+        let cut = cost(a, g);
         for &b in &nb.out[a as usize] {
             let pb = pos(b);
-            if pb == 0 || pb > k {
+            if pb == 0 || pb > k || (nb.prune && cost(a, b) >= cut) {
                 continue;
             }
             for &d in &nb.ins[g as usize] {
@@ -363,7 +375,7 @@ pub fn descend<C: ArcCost>(
             }
         };
         if moves.or_opt {
-            consider(or_opt::evaluate(t, a, &nb.ins, &nb.out));
+            consider(or_opt::evaluate(t, a, nb));
         }
         if moves.two_opt {
             consider(two_opt::evaluate(t, a, &nb.out[a as usize]));
@@ -503,7 +515,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         Some(a) if a.tight => Neighbours::reduced(c, k, &a.duals.0, &a.duals.1),
         // A loose bound's reduced costs mislead on plateaus of tied costs: the plain cheapest
         // arcs join the lists (6D N=3 time: 699.17 against 699.48 at 1 s, mean of 4 seeds).
-        Some(a) => Neighbours::reduced(c, k, &a.duals.0, &a.duals.1).union(Neighbours::new(c, LOOSE_EXTRA)),
+        Some(a) => Neighbours { prune: true, ..Neighbours::reduced(c, k, &a.duals.0, &a.duals.1).union(Neighbours::new(c, LOOSE_EXTRA)) },
         None => Neighbours::new(c, k),
     };
     drop(ap);

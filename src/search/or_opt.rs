@@ -1,7 +1,7 @@
 //! Or-opt: move a segment of 1 to 3 points elsewhere, optionally reversed. Insertion points
 //! come from the in-neighbour list of the segment's new head; deltas are O(1).
 
-use super::local::{Move, Tour};
+use super::local::{Move, Neighbours, Tour};
 use phasetsp_kernels::delta;
 use phasetsp_kernels::path_cost::ArcCost;
 
@@ -11,7 +11,8 @@ pub const MAX_SEGMENT: usize = 3;
 /// Best improving move of a segment that starts or ends at `a`: insertion points `x -> y`
 /// where `x` is an in-neighbour of the segment's new head or `y` an out-neighbour of its new
 /// tail.
-pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, ins: &[Vec<u32>], outs: &[Vec<u32>]) -> Option<(f64, Move)> {
+pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f64, Move)> {
+    let (ins, outs) = (&nb.ins, &nb.out);
     let pa = t.pos[a as usize] as usize;
     let last = t.w.len() - 2;
     if pa == 0 || pa > last {
@@ -28,8 +29,17 @@ pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, ins: &[Vec<u32>], outs: &[V
                     continue;
                 }
                 let (head, tail) = if rev { (t.w[j], t.w[i]) } else { (t.w[i], t.w[j]) };
-                let before = ins[head as usize].iter().map(|&x| t.pos[x as usize] as usize);
-                let after = outs[tail as usize].iter().map(|&y| (t.pos[y as usize] as usize).wrapping_sub(1));
+                // Pruned: only insertion arcs x -> y that the new arc next to them undercuts
+                // (x -> head or tail -> y cheaper than x -> y).
+                let c = |x: u32, y: u32| t.c.c(x as usize, y as usize);
+                let before = ins[head as usize]
+                    .iter()
+                    .map(|&x| t.pos[x as usize] as usize)
+                    .filter(|&k| k <= last && (!nb.prune || c(t.w[k], head) < c(t.w[k], t.w[k + 1])));
+                let after = outs[tail as usize]
+                    .iter()
+                    .map(|&y| (t.pos[y as usize] as usize).wrapping_sub(1))
+                    .filter(|&k| k <= last && (!nb.prune || c(tail, t.w[k + 1]) < c(t.w[k], t.w[k + 1])));
                 for k in before.chain(after) {
                     if k + 1 >= i && k <= j || k > last {
                         continue;
