@@ -58,7 +58,7 @@ fn kernels(c: &mut Criterion) {
             let mut best = f64::INFINITY;
             for s in 0..9u32 {
                 let mut perm: Vec<u32> = std::iter::once(s).chain((0..9).filter(|&x| x != s)).collect();
-                enumerate(small.data(), 9, &mut perm, 1, 0.0, false, &mut |v, _| best = best.min(v));
+                enumerate(small.data(), 9, &mut perm, 1, 0.0, false, &mut |v: f64, _: &[u32]| best = best.min(v));
             }
             best
         })

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::Objective;
 use crate::stats::Distribution;
-use phasetsp_kernels::enumerate::enumerate;
+use phasetsp_kernels::enumerate::{enumerate, Leaves, SIX};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -18,8 +18,8 @@ use std::time::Instant;
 pub const SAFE_MAX: usize = 13;
 /// Optimal orders kept.
 pub const KEEP_OPTIMAL: usize = 16;
-/// Leaves per second per core assumed for the time estimate.
-pub const LEAVES_PER_SEC_PER_CORE: f64 = 4.0e8;
+/// Leaves per second per core assumed for the time estimate (with the histogram, measured here).
+pub const LEAVES_PER_SEC_PER_CORE: f64 = 1.4e8;
 
 /// Relative tolerance under which two costs count as the same optimum.
 const TIE: f64 = 1e-9;
@@ -54,6 +54,31 @@ impl Acc {
             }
         }
     }
+}
+
+impl Leaves for Acc {
+    #[inline(always)]
+    fn leaf(&mut self, s: f64, p: &[u32]) {
+        Acc::leaf(self, s, p)
+    }
+    #[inline(always)]
+    fn six(&mut self, s: &[f64; 6], perm: &mut [u32], depth: usize) {
+        let low = s[0].min(s[1]).min(s[2].min(s[3])).min(s[4].min(s[5]));
+        if low <= self.cut {
+            // A new or equal best among them: one at a time, with the orders.
+            let abd = [perm[depth], perm[depth + 1], perm[depth + 2]];
+            for (k, o) in SIX.iter().enumerate() {
+                perm[depth..].copy_from_slice(&[abd[o[0]], abd[o[1]], abd[o[2]]]);
+                Acc::leaf(self, s[k], perm);
+            }
+            perm[depth..].copy_from_slice(&abd);
+        } else {
+            self.dist.push6(s);
+        }
+    }
+}
+
+impl Acc {
     fn merge(&mut self, o: Acc) {
         self.dist.merge(&o.dist);
         let tol = if self.best.is_finite() && o.best.is_finite() { TIE * self.best.abs().min(o.best.abs()) } else { 0.0 };
@@ -105,10 +130,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         if small {
             let mut acc = Acc::new(lo, hi, bins);
             let mut perm: Vec<u32> = (0..n as u32).collect();
-            enumerate(c, n, &mut perm, 1, 0.0, obj == Objective::Tour, &mut |s, p| acc.leaf(s, p));
+            enumerate(c, n, &mut perm, 1, 0.0, obj == Objective::Tour, &mut acc);
             if obj == Objective::Path && n == 2 {
                 perm.swap(0, 1);
-                enumerate(c, n, &mut perm, 1, 0.0, false, &mut |s, p| acc.leaf(s, p));
+                enumerate(c, n, &mut perm, 1, 0.0, false, &mut acc);
             }
             return (acc, false);
         }
@@ -122,7 +147,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
                 let mut perm = p.clone();
                 perm.extend((0..n as u32).filter(|x| !p.contains(x)));
                 let cost: f64 = p.windows(2).map(|w| c[w[0] as usize * n + w[1] as usize]).sum();
-                enumerate(c, n, &mut perm, p.len(), cost, obj == Objective::Tour, &mut |s, q| acc.leaf(s, q));
+                enumerate(c, n, &mut perm, p.len(), cost, obj == Objective::Tour, &mut acc);
                 pb.inc(1);
                 Some(acc)
             })

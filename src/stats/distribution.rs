@@ -24,6 +24,10 @@ pub struct Distribution {
     hi: f64,
     scale: f64,
     bins: Vec<u64>,
+    /// Two more lanes of counts for [`Distribution::push6`], `[lane * bins + b]`: neighbouring
+    /// leaves of an enumeration fall in the same bin, and three lanes break the chain of
+    /// dependent increments. Folded into `bins` wherever counts are read.
+    spare: Vec<u64>,
 }
 
 /// A finished summary (JSON: `count`, `mean`, `sd`, `min`, `max`, `histogram`, `quantiles`).
@@ -71,6 +75,7 @@ impl Distribution {
             hi,
             scale: bins.max(1) as f64 / (hi - lo),
             bins: vec![0; bins.max(1)],
+            spare: Vec::new(),
         }
     }
 
@@ -93,6 +98,47 @@ impl Distribution {
         self.bins[b] += 1;
     }
 
+    /// Adds six values at once: the same result as six [`Distribution::push`]es up to the
+    /// rounding of the sums, which are reduced as a tree (short dependency chains: the
+    /// exhaustive enumeration's inner loop).
+    #[inline(always)]
+    pub fn push6(&mut self, v: &[f64; 6]) {
+        let nb = self.bins.len();
+        self.count += 6;
+        let d = v.map(|x| x - self.shift);
+        self.sum += ((d[0] + d[1]) + (d[2] + d[3])) + (d[4] + d[5]);
+        self.sumsq += ((d[0] * d[0] + d[1] * d[1]) + (d[2] * d[2] + d[3] * d[3])) + (d[4] * d[4] + d[5] * d[5]);
+        let lo6 = v[0].min(v[1]).min(v[2].min(v[3])).min(v[4].min(v[5]));
+        let hi6 = v[0].max(v[1]).max(v[2].max(v[3])).max(v[4].max(v[5]));
+        self.min = self.min.min(lo6);
+        self.max = self.max.max(hi6);
+        if nb == 1 {
+            self.bins[0] += 6;
+            return;
+        }
+        let bin = |x: f64| (((x - self.lo) * self.scale) as usize).min(nb - 1);
+        if self.spare.is_empty() {
+            self.spare = vec![0; 2 * nb];
+        }
+        for (k, &x) in v.iter().enumerate() {
+            let b = bin(x);
+            match k % 3 {
+                0 => self.bins[b] += 1,
+                lane => self.spare[(lane - 1) * nb + b] += 1,
+            }
+        }
+    }
+
+    /// Counts per bin.
+    fn counts(&self) -> Vec<u64> {
+        let nb = self.bins.len();
+        let mut c = self.bins.clone();
+        for (k, &x) in self.spare.iter().enumerate() {
+            c[k % nb] += x;
+        }
+        c
+    }
+
     /// Merges another accumulator with the same range and bins.
     pub fn merge(&mut self, o: &Distribution) {
         debug_assert_eq!(self.bins.len(), o.bins.len());
@@ -103,7 +149,7 @@ impl Distribution {
         self.count += o.count;
         self.min = self.min.min(o.min);
         self.max = self.max.max(o.max);
-        for (a, b) in self.bins.iter_mut().zip(&o.bins) {
+        for (a, b) in self.bins.iter_mut().zip(o.counts()) {
             *a += b;
         }
     }
@@ -119,27 +165,32 @@ impl Distribution {
         let mean_d = if self.count > 0 { self.sum / n } else { 0.0 };
         let var = if self.count > 1 { ((self.sumsq - n * mean_d * mean_d) / (n - 1.0)).max(0.0) } else { 0.0 };
         let qs = [0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99];
-        let quantiles = qs.iter().map(|&q| (q, self.quantile(q))).collect();
+        let counts = self.counts();
+        let quantiles = qs.iter().map(|&q| (q, self.quantile_in(&counts, q))).collect();
         Summary {
             count: self.count,
             mean: if self.count > 0 { self.shift + mean_d } else { f64::NAN },
             sd: var.sqrt(),
             min: self.min,
             max: self.max,
-            histogram: Histogram { lo: self.lo, hi: self.hi, counts: self.bins.clone() },
+            histogram: Histogram { lo: self.lo, hi: self.hi, counts },
             quantiles,
         }
     }
 
     /// Quantile from the histogram (linear within the bin), clamped to [min, max].
     pub fn quantile(&self, q: f64) -> f64 {
+        self.quantile_in(&self.counts(), q)
+    }
+
+    fn quantile_in(&self, counts: &[u64], q: f64) -> f64 {
         if self.count == 0 {
             return f64::NAN;
         }
         let target = q * self.count as f64;
-        let w = (self.hi - self.lo) / self.bins.len() as f64;
+        let w = (self.hi - self.lo) / counts.len() as f64;
         let mut acc = 0.0;
-        for (b, &c) in self.bins.iter().enumerate() {
+        for (b, &c) in counts.iter().enumerate() {
             let next = acc + c as f64;
             if next >= target && c > 0 {
                 let frac = (target - acc) / c as f64;
@@ -161,4 +212,36 @@ pub fn summarize(values: &[f64], bins: usize) -> Summary {
         d.push(v);
     }
     d.summary()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn six_at_once_equals_six_one_by_one() {
+        for bins in [1, 7, 100] {
+            let (mut one, mut six) = (Distribution::new(-2.0, 3.0, bins), Distribution::new(-2.0, 3.0, bins));
+            let mut x = 0.37f64;
+            for _ in 0..500 {
+                let mut v = [0.0; 6];
+                for e in &mut v {
+                    x = (x * 997.0 + 0.123).fract();
+                    *e = -2.5 + 6.0 * x; // some outside the range: clamped
+                    one.push(*e);
+                }
+                six.push6(&v);
+            }
+            let (a, b) = (one.summary(), six.summary());
+            assert_eq!(a.count, b.count);
+            assert_eq!((a.min, a.max), (b.min, b.max));
+            assert_eq!(a.histogram.counts, b.histogram.counts);
+            assert!((a.mean - b.mean).abs() < 1e-12 && (a.sd - b.sd).abs() < 1e-12);
+            assert_eq!(a.quantiles, b.quantiles);
+            // And merging folds the extra lanes in.
+            let mut m = Distribution::new(-2.0, 3.0, bins);
+            m.merge(&six);
+            assert_eq!(m.summary().histogram.counts, a.histogram.counts);
+        }
+    }
 }
