@@ -11,7 +11,10 @@ run = sys.argv[1]
 bounds = {}
 with open(f"{run}/bounds.csv") as f:
     for r in csv.DictReader(f):
-        bounds[r["instance"]] = max(float(r["assignment"]), float(r["lagrangian"]))
+        # A bound the command could not compute is recorded as None (or null): skip it.
+        vals = [float(r[k]) for k in ("assignment", "lagrangian") if r[k] not in ("None", "null", "")]
+        if vals:
+            bounds[r["instance"]] = max(vals)
 rows = defaultdict(list)
 order = []
 with open(f"{run}/raw.csv") as f:
