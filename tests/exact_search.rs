@@ -167,3 +167,23 @@ fn dp_refuses_tables_that_do_not_fit() {
     let e = run(&m, Objective::Path, Method::Dp, &opt).unwrap_err().to_string();
     assert!(e.contains("needs"), "{e}");
 }
+
+#[test]
+fn interrupted_exact_methods_still_report_a_valid_path() {
+    // Ctrl-C before the first step: every exact method returns a complete path, not proven.
+    let m = random_matrix(11, 1000, 7);
+    for obj in [Objective::Path, Objective::Tour] {
+        for method in [Method::Brute, Method::Dp, Method::Bnb] {
+            let opt = Options::default();
+            opt.stop.interrupt();
+            let r = run(&m, obj, method, &opt).unwrap();
+            // Optimal only where the bound already meets the path (bnb's root can prove it).
+            assert!(
+                !r.optimal || r.lower_bound.is_some_and(|b| (b - r.cost).abs() <= 1e-9 * r.cost.abs()),
+                "{method:?} claims optimality after an interrupt"
+            );
+            let cost = path::checked_cost(&m, obj, &r.path).unwrap_or_else(|e| panic!("{method:?} {obj:?}: {e}"));
+            assert!((cost - r.cost).abs() < 1e-9, "{method:?} {obj:?}: cost {} vs path {}", r.cost, cost);
+        }
+    }
+}

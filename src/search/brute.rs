@@ -167,7 +167,15 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let (acc, stopped) = run(lo, hi, opt.bins.max(1), &pb);
     pb.finish_and_clear();
     let summary = acc.dist.summary();
-    let mut r = SearchResult::basic("brute", m, obj, acc.best, acc.paths.first().cloned().unwrap_or_default(), t0.elapsed().as_secs_f64());
+    // Interrupted before any prefix finished: the best nearest-neighbour path stands in.
+    let (best, order) = match acc.paths.first() {
+        Some(p) => (acc.best, p.clone()),
+        None => {
+            let p = super::nearest::best_start(m, obj, opt, n);
+            (crate::path::cost(m, obj, &p), p)
+        }
+    };
+    let mut r = SearchResult::basic("brute", m, obj, best, order, t0.elapsed().as_secs_f64());
     r.optimal = !stopped;
     r.lower_bound = (!stopped).then_some(acc.best);
     r.interrupted = stopped;

@@ -85,6 +85,16 @@ pub fn table_bytes(b: usize) -> u128 {
     }
 }
 
+/// What an interrupted run reports: the table holds no path before its last layer, so the
+/// best nearest-neighbour path (every start) stands in, with `optimal: false`.
+fn interrupted(m: &CostMatrix, obj: Objective, opt: &Options, t0: Instant) -> SearchResult {
+    let order = super::nearest::best_start(m, obj, opt, m.n());
+    let cost = crate::path::cost(m, obj, &order);
+    let mut r = SearchResult::basic("dp", m, obj, cost, order, t0.elapsed().as_secs_f64());
+    r.interrupted = true;
+    r
+}
+
 /// Solves exactly by dynamic programming.
 pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResult> {
     let t0 = Instant::now();
@@ -120,7 +130,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     for s in 2..=b {
         if opt.stop.done() {
             pb.finish_and_clear();
-            return Err(Error::Refused("dp interrupted before finishing (no path yet)".into()));
+            return Ok(interrupted(m, obj, opt, t0));
         }
         let prev = &layers[s - 2];
         let rows = bin.c(b, s) as usize;
