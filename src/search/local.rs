@@ -213,7 +213,7 @@ impl Neighbours {
             )
             .collect();
         // In-lists read columns: a block of columns at a time, so each row is read in
-        // consecutive runs rather than one stride-n element per key (4x faster at 4,096 points).
+        // consecutive runs rather than one stride-n element per key.
         const BLOCK: usize = 32;
         let ins = (0..n.div_ceil(BLOCK))
             .into_par_iter()
@@ -269,8 +269,9 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let pos = |v: u32| t.pos[v as usize] as usize;
     // a = w_i: new arcs a -> w_{j+1} (out-list of a) and w_k -> w_{i+1} (in-list of w_{i+1}).
     let i = p;
-    // Each case keeps only first arcs that gain (c(new) < c(removed)): an improving exchange has
-    // a positive gain at one of its three cuts, and the case starting there finds it.
+    // With `nb.prune` each case keeps only first arcs that gain (c(new) < c(removed)): an
+    // improving exchange has a positive gain at one of its three cuts, and the case starting
+    // there finds it.
     let cost = |x: u32, y: u32| t.c.c(x as usize, y as usize);
     if i < last {
         let b = t.w[i + 1];
