@@ -162,7 +162,14 @@ fn published_6d_nearest_neighbour_and_sampling_numbers() {
 
 #[test]
 fn same_seed_same_result_on_one_and_two_threads() {
-    let m = grid(6, 3, GridKind::Rect, Model::Exact, CostKind::Energy);
+    // Energy: a tight assignment bound (every run from patching); time: a loose one (half the
+    // runs from random orders, pruned candidate lists).
+    for cost in [CostKind::Energy, CostKind::Time] {
+        same_result_on_one_and_two_threads(&grid(6, 3, GridKind::Rect, Model::Exact, cost));
+    }
+}
+
+fn same_result_on_one_and_two_threads(m: &phasetsp::matrix::CostMatrix) {
     let go = |threads: usize, method: Method| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
@@ -173,7 +180,7 @@ fn same_seed_same_result_on_one_and_two_threads() {
                 seed: 9,
                 ..Options::default()
             };
-            let r = run(&m, Objective::Path, method, &opt).unwrap();
+            let r = run(m, Objective::Path, method, &opt).unwrap();
             (r.cost, r.path, r.run_costs, r.distribution.map(|d| (d.mean, d.histogram.counts)))
         })
     };
@@ -189,7 +196,7 @@ fn heuristics_against_brute_force_on_small_instances() {
             let m = random_matrix(8, if seed % 2 == 0 { 5 } else { 1000 }, seed);
             let best = run(&m, obj, Method::Brute, &Options::default()).unwrap().cost;
             for method in [Method::Nn, Method::Sample, Method::TwoOpt, Method::OrOpt, Method::Ils] {
-                for start in [Start::Nn, Start::Random] {
+                for start in [Start::Auto, Start::Nn, Start::Mixed, Start::Random] {
                     let opt = Options {
                         seed,
                         iterations: Some(500),
