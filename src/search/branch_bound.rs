@@ -32,6 +32,8 @@ struct Bb<'a> {
     best_succ: Option<Vec<usize>>,
     integral: bool,
     nodes: u64,
+    /// Stop (as if at the time limit) after this many nodes.
+    max_nodes: u64,
     opt: &'a Options,
     stopped: bool,
 }
@@ -79,7 +81,7 @@ impl Bb<'_> {
         if self.prunes(lb) {
             return f64::INFINITY;
         }
-        if self.stopped || (self.nodes.is_multiple_of(64) && self.opt.stop.done()) {
+        if self.stopped || self.nodes > self.max_nodes || self.opt.stop.done() {
             self.stopped = true;
             return lb;
         }
@@ -174,26 +176,14 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         best_succ: None,
         integral,
         nodes: 0,
+        max_nodes: u64::MAX,
         opt,
         stopped: false,
     };
     let proven_by_bound = bb.prunes(lagr);
     let left = if proven_by_bound { f64::INFINITY } else { bb.explore(root, root_lb) };
-    let order = match bb.best_succ {
-        Some(succ) => {
-            // Walk the tour from the dummy (path) or node 0 (tour).
-            let start = if obj == Objective::Path { n } else { 0 };
-            let mut o = Vec::with_capacity(big_n);
-            let mut x = succ[start];
-            if obj == Objective::Tour {
-                o.push(0u32);
-            }
-            while x != start {
-                o.push(x as u32);
-                x = succ[x];
-            }
-            o
-        }
+    let order = match &bb.best_succ {
+        Some(succ) => walk(succ, n, obj),
         None => heur.path.clone(),
     };
     let cost = path::cost(m, obj, &order);
@@ -204,4 +194,43 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     r.interrupted = bb.stopped;
     r.evaluations = bb.nodes * (big_n as u64) * (big_n as u64);
     Ok(r)
+}
+
+/// The order of the real nodes along the tour `succ`, from the dummy (path) or node 0 (tour).
+fn walk(succ: &[usize], n: usize, obj: Objective) -> Vec<u32> {
+    let start = if obj == Objective::Path { n } else { 0 };
+    let mut o = Vec::with_capacity(succ.len());
+    if obj == Objective::Tour {
+        o.push(0u32);
+    }
+    let mut x = succ[start];
+    while x != start {
+        o.push(x as u32);
+        x = succ[x];
+    }
+    o
+}
+
+/// A depth-first dive of the branch and bound from the solved `root` of the square tour matrix
+/// `w`, stopped by `opt.stop` or after `max_nodes` nodes: the cheapest tour it met
+/// below `upper`, as an order of the real nodes. Where the assignment bound is tight (6D energy
+/// costs) its first tours are better starts than patching: 2174.05 against 2181.47 on 6D N=3.
+pub fn dive(n: usize, obj: Objective, w: &[f64], root: &Assignment, upper: f64, max_nodes: u64, opt: &Options) -> Option<Vec<u32>> {
+    let big = root.successors().len();
+    let mut bb = Bb {
+        n: big,
+        w: w.to_vec(),
+        undo: Vec::new(),
+        fixed: vec![false; big],
+        best: upper,
+        best_succ: None,
+        integral: false,
+        nodes: 0,
+        max_nodes,
+        opt,
+        stopped: false,
+    };
+    let lb = root.cost(w);
+    bb.explore(root.clone(), lb);
+    bb.best_succ.as_deref().map(|s| walk(s, n, obj))
 }

@@ -413,6 +413,13 @@ pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: Mov
 /// patching start (its matrix copy takes 8 n^2 bytes: 134 MB at 4,096 points).
 pub const AP_MAX: usize = 8192;
 
+/// Largest instance whose ILS runs use a branch-and-bound dive (each node costs O(n^2) per child).
+pub const DIVE_MAX: usize = 2000;
+/// Share of the time left that a dive may take.
+pub const DIVE_SHARE: f64 = 0.3;
+/// Node limit of a dive (what bounds it without a deadline).
+pub const DIVE_NODES: u64 = 1000;
+
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
 pub const LOOSE_EXTRA: usize = 3;
 
@@ -440,6 +447,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> R
 
 /// The assignment problem's solution, patched into a tour, and whether the bound is tight.
 struct Ap {
+    /// The tour matrix (the dummy node added for open paths).
+    w: Vec<f64>,
+    /// Its solved assignment.
+    sol: Assignment,
     /// Dual potentials (rows, columns) of the tour matrix.
     duals: (Vec<f64>, Vec<f64>),
     /// The patched tour.
@@ -458,7 +469,7 @@ impl Ap {
         let sol = Assignment::solve_within(big, &w, stop)?;
         let patched = super::patching::patch(m.n(), obj, big, &w, &sol);
         let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
-        Some(Ap { duals: sol.duals(), patched, tight })
+        Some(Ap { duals: sol.duals(), w, sol, patched, tight })
     }
 }
 
@@ -519,7 +530,13 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         Some(a) => Neighbours { prune: true, ..Neighbours::reduced(c, k, &a.duals.0, &a.duals.1).union(Neighbours::new(c, LOOSE_EXTRA)) },
         None => Neighbours::new(c, k),
     };
-    drop(ap);
+    // Where the bound is tight, odd runs start from a short branch-and-bound dive instead: its
+    // first tours beat patching (6D N=3 energy: 2174.05 against 2181.47).
+    let dive = ap.as_ref().filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && runs > 1 && c.len() <= DIVE_MAX);
+    let dive_stop = match opt.stop.deadline() {
+        Some(d) => opt.stop.with_deadline(DIVE_SHARE * d.saturating_duration_since(Instant::now()).as_secs_f64()),
+        None => opt.stop.clone(),
+    };
     let eps = eps_for(m);
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
@@ -531,6 +548,14 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         .into_par_iter()
         .enumerate()
         .map(|(r, order)| {
+            let order = match dive.filter(|_| r % 2 == 1) {
+                Some(a) => {
+                    let upper = path::cost(m, obj, &order);
+                    let dopt = Options { stop: dive_stop.clone(), ..opt.clone() };
+                    super::branch_bound::dive(n, obj, &a.w, &a.sol, upper, DIVE_NODES, &dopt).unwrap_or(order)
+                }
+                None => order,
+            };
             // The walk: the dummy (node n) first for open paths; the tour as given otherwise.
             let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
             let mut t = Tour::new(c, &walk, eps);
