@@ -66,6 +66,23 @@ pub fn cost(m: &CostMatrix, obj: Objective, order: &[u32]) -> f64 {
     }
 }
 
+/// The order of the `n` real nodes along the closed walk `succ` of a tour matrix (from
+/// `bound::tour_matrix`): from the dummy node `n` (path, which it leaves out) or from node 0
+/// (tour).
+pub fn from_successors(succ: &[usize], n: usize, obj: Objective) -> Vec<u32> {
+    let start = if obj == Objective::Path { n } else { 0 };
+    let mut order = Vec::with_capacity(succ.len());
+    if obj == Objective::Tour {
+        order.push(0);
+    }
+    let mut x = succ[start];
+    while x != start {
+        order.push(x as u32);
+        x = succ[x];
+    }
+    order
+}
+
 /// Validates, then returns the cost.
 pub fn checked_cost(m: &CostMatrix, obj: Objective, order: &[u32]) -> Result<f64> {
     validate(order, m.n())?;

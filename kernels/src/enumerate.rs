@@ -15,13 +15,20 @@ pub trait Leaves {
     /// of `perm[..depth]` followed by the order `SIX[k]` of them. `perm` must be left as given.
     #[inline(always)]
     fn six(&mut self, s: &[f64; 6], perm: &mut [u32], depth: usize) {
-        let abd = [perm[depth], perm[depth + 1], perm[depth + 2]];
-        for (k, o) in SIX.iter().enumerate() {
-            perm[depth..].copy_from_slice(&[abd[o[0]], abd[o[1]], abd[o[2]]]);
-            self.leaf(s[k], perm);
-        }
-        perm[depth..].copy_from_slice(&abd);
+        one_by_one(self, s, perm, depth);
     }
+}
+
+/// [`Leaves::six`] as six calls of [`Leaves::leaf`], each with its ordering written into
+/// `perm` (restored afterwards): the default, and the fallback of visitors that override it.
+#[inline(always)]
+pub fn one_by_one<L: Leaves + ?Sized>(leaf: &mut L, s: &[f64; 6], perm: &mut [u32], depth: usize) {
+    let abd = [perm[depth], perm[depth + 1], perm[depth + 2]];
+    for (k, o) in SIX.iter().enumerate() {
+        perm[depth..].copy_from_slice(&[abd[o[0]], abd[o[1]], abd[o[2]]]);
+        leaf.leaf(s[k], perm);
+    }
+    perm[depth..].copy_from_slice(&abd);
 }
 
 impl<F: FnMut(f64, &[u32])> Leaves for F {

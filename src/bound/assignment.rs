@@ -59,31 +59,28 @@ impl Assignment {
             a.v[j + 1] = if v.is_finite() { v } else { 0.0 };
         }
         let mut free = Vec::new();
-        let mut at_of = vec![0; n + 1];
         for i in 1..=n {
             let row = &c[(i - 1) * n..i * n];
             let (mut best, mut at) = (f64::INFINITY, 0);
             for j in (1..=n).filter(|&j| !flat_col[j - 1]) {
                 let r = row[j - 1] - a.v[j];
-                if r < best || (r == best && a.p[j] == 0 && a.p[at] != 0) {
+                if r < best {
                     best = r;
                     at = j;
                 }
             }
             a.u[i] = if best.is_finite() { best } else { 0.0 };
-            at_of[i] = at;
+            // The row's cheapest reduced arc is tight: take it if its column is still free.
+            if at != 0 && a.p[at] == 0 && best.is_finite() {
+                a.p[at] = i;
+            } else {
+                free.push(i);
+            }
         }
         for j in (0..n).filter(|&j| flat_col[j]) {
             a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
             if !a.v[j + 1].is_finite() {
                 return None;
-            }
-        }
-        for (i, &at) in at_of.iter().enumerate().skip(1) {
-            if at != 0 && a.p[at] == 0 && c[(i - 1) * n + at - 1].is_finite() {
-                a.p[at] = i;
-            } else {
-                free.push(i);
             }
         }
         for (k, i) in free.into_iter().enumerate() {
@@ -163,6 +160,11 @@ impl Assignment {
         debug_assert_eq!(self.p[s + 1], r + 1);
         self.p[s + 1] = 0;
         self.augment(r + 1, c)
+    }
+
+    /// Number of rows (and columns) of the matrix it solved.
+    pub fn size(&self) -> usize {
+        self.n
     }
 
     /// Dual potentials `(u, v)`, 0-based: `c_ij - u_i - v_j >= 0`, with equality on assigned arcs.

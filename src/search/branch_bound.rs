@@ -183,7 +183,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let proven_by_bound = bb.prunes(lagr);
     let left = if proven_by_bound { f64::INFINITY } else { bb.explore(root, root_lb) };
     let order = match &bb.best_succ {
-        Some(succ) => walk(succ, n, obj),
+        Some(succ) => path::from_successors(succ, n, obj),
         None => heur.path.clone(),
     };
     let cost = path::cost(m, obj, &order);
@@ -196,27 +196,12 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     Ok(r)
 }
 
-/// The order of the real nodes along the tour `succ`, from the dummy (path) or node 0 (tour).
-fn walk(succ: &[usize], n: usize, obj: Objective) -> Vec<u32> {
-    let start = if obj == Objective::Path { n } else { 0 };
-    let mut o = Vec::with_capacity(succ.len());
-    if obj == Objective::Tour {
-        o.push(0u32);
-    }
-    let mut x = succ[start];
-    while x != start {
-        o.push(x as u32);
-        x = succ[x];
-    }
-    o
-}
-
 /// A depth-first dive of the branch and bound from the solved `root` of the square tour matrix
 /// `w`, stopped by `opt.stop` or after `max_nodes` nodes: the cheapest tour it met
 /// below `upper`, as an order of the real nodes. Where the assignment bound is tight (6D energy
 /// costs) its first tours are better starts than patching: 2174.05 against 2181.47 on 6D N=3.
 pub fn dive(n: usize, obj: Objective, w: &[f64], root: &Assignment, upper: f64, max_nodes: u64, opt: &Options) -> Option<Vec<u32>> {
-    let big = root.successors().len();
+    let big = root.size();
     let mut bb = Bb {
         n: big,
         w: w.to_vec(),
@@ -232,5 +217,5 @@ pub fn dive(n: usize, obj: Objective, w: &[f64], root: &Assignment, upper: f64, 
     };
     let lb = root.cost(w);
     bb.explore(root.clone(), lb);
-    bb.best_succ.as_deref().map(|s| walk(s, n, obj))
+    bb.best_succ.as_deref().map(|s| path::from_successors(s, n, obj))
 }

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::Objective;
 use crate::stats::Distribution;
-use phasetsp_kernels::enumerate::{enumerate, Leaves, SIX};
+use phasetsp_kernels::enumerate::{enumerate, one_by_one, Leaves};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -66,12 +66,7 @@ impl Leaves for Acc {
         let low = s[0].min(s[1]).min(s[2].min(s[3])).min(s[4].min(s[5]));
         if low <= self.cut {
             // A new or equal best among them: one at a time, with the orders.
-            let abd = [perm[depth], perm[depth + 1], perm[depth + 2]];
-            for (k, o) in SIX.iter().enumerate() {
-                perm[depth..].copy_from_slice(&[abd[o[0]], abd[o[1]], abd[o[2]]]);
-                Acc::leaf(self, s[k], perm);
-            }
-            perm[depth..].copy_from_slice(&abd);
+            one_by_one(self, s, perm, depth);
         } else {
             self.dist.push6(s);
         }

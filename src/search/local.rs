@@ -451,8 +451,6 @@ struct Ap {
     w: Vec<f64>,
     /// Its solved assignment.
     sol: Assignment,
-    /// Dual potentials (rows, columns) of the tour matrix.
-    duals: (Vec<f64>, Vec<f64>),
     /// The patched tour.
     patched: Vec<u32>,
     /// Patched cost within `TIGHT` of the bound: the assignment's arcs are nearly a tour.
@@ -469,7 +467,7 @@ impl Ap {
         let sol = Assignment::solve_within(big, &w, stop)?;
         let patched = super::patching::patch(m.n(), obj, big, &w, &sol);
         let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
-        Some(Ap { duals: sol.duals(), w, sol, patched, tight })
+        Some(Ap { w, sol, patched, tight })
     }
 }
 
@@ -516,27 +514,28 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // through patching, a start. Under a deadline it may take at most 60% of what is left
     // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
     // nearest neighbour instead.
-    let ap_stop = match opt.stop.deadline() {
-        Some(d) => opt.stop.with_deadline(0.6 * d.saturating_duration_since(Instant::now()).as_secs_f64()),
-        None => opt.stop.clone(),
-    };
-    let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &ap_stop) } else { None };
+    let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(0.6)) } else { None };
     let init = starts(m, obj, method, opt, runs, ap.as_ref())?;
     let k = neighbour_k(c.len());
     let nb = match &ap {
-        Some(a) if a.tight => Neighbours::reduced(c, k, &a.duals.0, &a.duals.1),
-        // A loose bound's reduced costs mislead on plateaus of tied costs: the plain cheapest
-        // arcs join the lists (6D N=3 time: 699.17 against 699.48 at 1 s, mean of 4 seeds).
-        Some(a) => Neighbours { prune: true, ..Neighbours::reduced(c, k, &a.duals.0, &a.duals.1).union(Neighbours::new(c, LOOSE_EXTRA)) },
+        Some(a) => {
+            let (u, v) = a.sol.duals();
+            let reduced = Neighbours::reduced(c, k, &u, &v);
+            if a.tight {
+                reduced
+            } else {
+                // A loose bound's reduced costs mislead on plateaus of tied costs: the plain
+                // cheapest arcs join the lists (6D N=3 time: 699.17 against 699.48 at 1 s, mean
+                // of 4 seeds), and candidates are gain-pruned.
+                Neighbours { prune: true, ..reduced.union(Neighbours::new(c, LOOSE_EXTRA)) }
+            }
+        }
         None => Neighbours::new(c, k),
     };
     // Where the bound is tight, odd runs start from a short branch-and-bound dive instead: its
     // first tours beat patching (6D N=3 energy: 2174.05 against 2181.47).
     let dive = ap.as_ref().filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && runs > 1 && c.len() <= DIVE_MAX);
-    let dive_stop = match opt.stop.deadline() {
-        Some(d) => opt.stop.with_deadline(DIVE_SHARE * d.saturating_duration_since(Instant::now()).as_secs_f64()),
-        None => opt.stop.clone(),
-    };
+    let dive_stop = opt.stop.share(DIVE_SHARE);
     let eps = eps_for(m);
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },

@@ -38,13 +38,17 @@ pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -
     // best[b]: the cheapest exchange of outside node b with a node of the main cycle. Kept up to
     // date as the main cycle grows, so the whole patching costs O(n^2), not O(n^2) per merge.
     let mut best = vec![(f64::INFINITY, usize::MAX); big];
-    for b in (0..big).filter(|&b| !inmain[b]) {
-        for &a in &members {
-            let d = gain(&succ, a, b);
-            if d < best[b].0 {
-                best[b] = (d, a);
+    // Lowers best[b] to the cheapest exchange with any of `partners`.
+    let relax = |best: &mut (f64, usize), succ: &[usize], b: usize, partners: &mut dyn Iterator<Item = usize>| {
+        for a in partners {
+            let d = gain(succ, a, b);
+            if d < best.0 {
+                *best = (d, a);
             }
         }
+    };
+    for b in (0..big).filter(|&b| !inmain[b]) {
+        relax(&mut best[b], &succ, b, &mut members.iter().copied());
     }
     let mut left = big - members.len();
     while left > 0 {
@@ -64,31 +68,11 @@ pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -
             if best[x].1 == a {
                 // Its best partner's successor changed: recompute over the whole main cycle.
                 best[x] = (f64::INFINITY, usize::MAX);
-                for &y in &members {
-                    let d = gain(&succ, y, x);
-                    if d < best[x].0 {
-                        best[x] = (d, y);
-                    }
-                }
+                relax(&mut best[x], &succ, x, &mut members.iter().copied());
             } else {
-                for &y in joined.iter().chain(std::iter::once(&a)) {
-                    let d = gain(&succ, y, x);
-                    if d < best[x].0 {
-                        best[x] = (d, y);
-                    }
-                }
+                relax(&mut best[x], &succ, x, &mut joined.iter().copied().chain([a]));
             }
         }
     }
-    let start = if obj == Objective::Path { n } else { 0 };
-    let mut order = Vec::with_capacity(big);
-    if obj == Objective::Tour {
-        order.push(0);
-    }
-    let mut x = succ[start];
-    while x != start {
-        order.push(x as u32);
-        x = succ[x];
-    }
-    order
+    crate::path::from_successors(&succ, n, obj)
 }

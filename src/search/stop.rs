@@ -20,6 +20,14 @@ impl Stop {
     pub fn with_deadline(&self, secs: f64) -> Stop {
         Stop { flag: self.flag.clone(), deadline: Some(Instant::now() + Duration::from_secs_f64(secs)) }
     }
+    /// The same flag with a deadline after `share` of the time left to this one's deadline
+    /// (no deadline if this one has none): the budget of one phase of a search.
+    pub fn share(&self, share: f64) -> Stop {
+        match self.deadline {
+            Some(d) => self.with_deadline(share * d.saturating_duration_since(Instant::now()).as_secs_f64()),
+            None => self.clone(),
+        }
+    }
     /// The deadline, if any.
     pub fn deadline(&self) -> Option<Instant> {
         self.deadline
