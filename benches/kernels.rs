@@ -89,9 +89,11 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("or_opt", |b| {
         b.iter(|| (1..1001).map(|k| delta::or_opt(&dense, &w, &pre, 10 + k % 300, 12 + k % 300, 400 + k % 300, k % 2 == 0)).sum::<f64>())
     });
-    g.bench_function("exchange", |b| b.iter(|| (1..1001).map(|k| delta::exchange(&dense, &w, 1 + k % 300, 400 + k % 300)).sum::<f64>()));
+    g.bench_function("exchange", |b| {
+        b.iter(|| (1..1001).map(|k| delta::exchange(&dense, &w, &pre, 1 + k % 300, 400 + k % 300)).sum::<f64>())
+    });
     g.bench_function("swap_segments", |b| {
-        b.iter(|| (1..1001).map(|k| delta::swap_segments(&dense, &w, k % 300, 300 + k % 100, 500 + k % 200)).sum::<f64>())
+        b.iter(|| (1..1001).map(|k| delta::swap_segments(&dense, &w, &pre, k % 300, 300 + k % 100, 500 + k % 200)).sum::<f64>())
     });
     g.finish();
 

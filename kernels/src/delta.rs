@@ -6,27 +6,47 @@
 
 use crate::path_cost::ArcCost;
 
-/// Forward and backward prefix sums of a walk: `fwd[k] = sum_{p<k} c(w_p, w_{p+1})`,
-/// `bwd[k] = sum_{p<k} c(w_{p+1}, w_p)`.
+/// Forward and backward prefix sums of a walk, `fwd[k] = sum_{p<k} c(w_p, w_{p+1})`,
+/// `bwd[k] = sum_{p<k} c(w_{p+1}, w_p)`, and the walk's own arc costs `arc[p] = c(w_p, w_{p+1})`.
+/// Every delta reads the arcs it removes from `arc` (a few KB, in L1) rather than from the
+/// matrix (MBs): only the new arcs cost a matrix access.
 #[derive(Clone, Debug, Default)]
 pub struct Prefix {
     /// Forward prefix sums.
     pub fwd: Vec<f64>,
     /// Backward prefix sums.
     pub bwd: Vec<f64>,
+    /// Forward arc costs by position.
+    pub arc: Vec<f64>,
 }
 
 impl Prefix {
-    /// Recomputes both sums for `w`.
+    /// Recomputes everything for `w`.
     pub fn build<C: ArcCost>(&mut self, c: &C, w: &[u32]) {
         self.fwd.clear();
         self.bwd.clear();
-        let (mut f, mut b) = (0.0, 0.0);
+        self.arc.clear();
         self.fwd.push(0.0);
         self.bwd.push(0.0);
-        for p in w.windows(2) {
-            f += c.c(p[0] as usize, p[1] as usize);
-            b += c.c(p[1] as usize, p[0] as usize);
+        self.extend(c, w, 0);
+    }
+    /// Recomputes from position `p` on, where `w[..=p]` is unchanged since the last build.
+    pub fn rebuild_from<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize) {
+        if p + 1 > self.fwd.len() || self.arc.len() + 1 != w.len() {
+            return self.build(c, w);
+        }
+        self.fwd.truncate(p + 1);
+        self.bwd.truncate(p + 1);
+        self.arc.truncate(p);
+        self.extend(c, w, p);
+    }
+    fn extend<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize) {
+        let (mut f, mut b) = (self.fwd[p], self.bwd[p]);
+        for q in w[p..].windows(2) {
+            let a = c.c(q[0] as usize, q[1] as usize);
+            f += a;
+            b += c.c(q[1] as usize, q[0] as usize);
+            self.arc.push(a);
             self.fwd.push(f);
             self.bwd.push(b);
         }
@@ -42,7 +62,7 @@ impl Prefix {
 #[inline(always)]
 pub fn two_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize) -> f64 {
     let (a, b, d, e) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
-    c.c(a, d) + c.c(b, e) - c.c(a, b) - c.c(d, e) + pre.reversal_gain(i, j)
+    c.c(a, d) + c.c(b, e) - pre.arc[i - 1] - pre.arc[j] + pre.reversal_gain(i, j)
 }
 
 /// Moving `w[i..=j]` (`1 <= i <= j <= len-2`) to sit between `w[k]` and `w[k+1]`, where
@@ -51,7 +71,7 @@ pub fn two_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize) -
 pub fn or_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize, k: usize, rev: bool) -> f64 {
     let (p, s0, s1, q) = (w[i - 1] as usize, w[i] as usize, w[j] as usize, w[j + 1] as usize);
     let (x, y) = (w[k] as usize, w[k + 1] as usize);
-    let removed = c.c(p, s0) + c.c(s1, q) + c.c(x, y);
+    let removed = pre.arc[i - 1] + pre.arc[j] + pre.arc[k];
     let (head, tail, inner) = if rev { (s1, s0, pre.reversal_gain(i, j)) } else { (s0, s1, 0.0) };
     c.c(p, q) + c.c(x, head) + c.c(tail, y) + inner - removed
 }
@@ -59,24 +79,25 @@ pub fn or_opt<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize, k:
 /// Double bridge / segment exchange: the walk `A B C D` with cuts after `i`, `j`, `k`
 /// (`0 <= i < j < k < len-1`) becomes `A C B D` (orientation kept, so exact for ATSP).
 #[inline(always)]
-pub fn swap_segments<C: ArcCost>(c: &C, w: &[u32], i: usize, j: usize, k: usize) -> f64 {
+pub fn swap_segments<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize, k: usize) -> f64 {
     let (a, b) = (w[i] as usize, w[i + 1] as usize);
     let (d, e) = (w[j] as usize, w[j + 1] as usize);
     let (f, g) = (w[k] as usize, w[k + 1] as usize);
-    c.c(a, e) + c.c(f, b) + c.c(d, g) - c.c(a, b) - c.c(d, e) - c.c(f, g)
+    c.c(a, e) + c.c(f, b) + c.c(d, g) - pre.arc[i] - pre.arc[j] - pre.arc[k]
 }
 
 /// Exchanging the points at positions `p < q` (`1 <= p`, `q <= len-2`).
 #[inline(always)]
-pub fn exchange<C: ArcCost>(c: &C, w: &[u32], p: usize, q: usize) -> f64 {
+pub fn exchange<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, p: usize, q: usize) -> f64 {
     let at = |i: usize| w[i] as usize;
     let (a, x, b) = (at(p - 1), at(p), at(p + 1));
     let (d, y, e) = (at(q - 1), at(q), at(q + 1));
+    let arc = &pre.arc;
     if q == p + 1 {
         // a x y e -> a y x e
-        c.c(a, y) + c.c(y, x) + c.c(x, e) - c.c(a, x) - c.c(x, y) - c.c(y, e)
+        c.c(a, y) + c.c(y, x) + c.c(x, e) - arc[p - 1] - arc[p] - arc[q]
     } else {
-        c.c(a, y) + c.c(y, b) + c.c(d, x) + c.c(x, e) - c.c(a, x) - c.c(x, b) - c.c(d, y) - c.c(y, e)
+        c.c(a, y) + c.c(y, b) + c.c(d, x) + c.c(x, e) - arc[p - 1] - arc[p] - arc[q - 1] - arc[q]
     }
 }
 
@@ -99,6 +120,13 @@ mod tests {
         pre.build(&c, &w);
         let base = walk_cost(&c, &w);
         let len = w.len();
+        // A rebuild from a position equals a build from scratch.
+        let mut v = w.clone();
+        v[4..7].reverse();
+        let (mut part, mut full) = (pre.clone(), Prefix::default());
+        part.rebuild_from(&c, &v, 3);
+        full.build(&c, &v);
+        assert_eq!((part.fwd, part.bwd, part.arc), (full.fwd, full.bwd, full.arc));
         for i in 1..len - 1 {
             for j in i + 1..len - 1 {
                 let mut v = w.clone();
@@ -107,8 +135,14 @@ mod tests {
                 assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9);
                 let mut v = w.clone();
                 v.swap(i, j);
-                let d = exchange(&c, &w, i, j);
+                let d = exchange(&c, &w, &pre, i, j);
                 assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9);
+                for k in j + 1..len - 1 {
+                    let mut v = w.clone();
+                    v[i + 1..=k].rotate_left(j - i);
+                    let d = swap_segments(&c, &w, &pre, i, j, k);
+                    assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9);
+                }
             }
         }
     }

@@ -32,8 +32,6 @@ struct Bb<'a> {
     best_succ: Option<Vec<usize>>,
     integral: bool,
     nodes: u64,
-    /// Stop (as if at the time limit) after this many nodes.
-    max_nodes: u64,
     opt: &'a Options,
     stopped: bool,
 }
@@ -81,7 +79,7 @@ impl Bb<'_> {
         if self.prunes(lb) {
             return f64::INFINITY;
         }
-        if self.stopped || self.nodes > self.max_nodes || self.opt.stop.done() {
+        if self.stopped || self.opt.stop.done() {
             self.stopped = true;
             return lb;
         }
@@ -176,7 +174,6 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         best_succ: None,
         integral,
         nodes: 0,
-        max_nodes: u64::MAX,
         opt,
         stopped: false,
     };
@@ -194,28 +191,4 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     r.interrupted = bb.stopped;
     r.evaluations = bb.nodes * (big_n as u64) * (big_n as u64);
     Ok(r)
-}
-
-/// A depth-first dive of the branch and bound from the solved `root` of the square tour matrix
-/// `w`, stopped by `opt.stop` or after `max_nodes` nodes: the cheapest tour it met
-/// below `upper`, as an order of the real nodes. Where the assignment bound is tight (6D energy
-/// costs) its first tours are better starts than patching: 2174.05 against 2181.47 on 6D N=3.
-pub fn dive(n: usize, obj: Objective, w: &[f64], root: &Assignment, upper: f64, max_nodes: u64, opt: &Options) -> Option<Vec<u32>> {
-    let big = root.size();
-    let mut bb = Bb {
-        n: big,
-        w: w.to_vec(),
-        undo: Vec::new(),
-        fixed: vec![false; big],
-        best: upper,
-        best_succ: None,
-        integral: false,
-        nodes: 0,
-        max_nodes,
-        opt,
-        stopped: false,
-    };
-    let lb = root.cost(w);
-    bb.explore(root.clone(), lb);
-    bb.best_succ.as_deref().map(|s| path::from_successors(s, n, obj))
 }

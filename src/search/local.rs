@@ -81,6 +81,7 @@ impl<C: ArcCost> Clone for Tour<'_, C> {
         self.pos.clone_from(&o.pos);
         self.pre.fwd.clone_from(&o.pre.fwd);
         self.pre.bwd.clone_from(&o.pre.bwd);
+        self.pre.arc.clone_from(&o.pre.arc);
         self.cost = o.cost;
     }
 }
@@ -100,20 +101,20 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn eps(&self) -> f64 {
         self.eps
     }
-    /// Refreshes positions of `w[lo..=hi]` and the prefix sums.
+    /// Refreshes positions of `w[lo..=hi]` and the prefix sums (from `lo` on: nothing before it changed).
     pub fn reindex(&mut self, lo: usize, hi: usize) {
         for p in lo..=hi.min(self.w.len() - 2) {
             self.pos[self.w[p] as usize] = p as u32;
         }
-        self.pre.build(self.c, &self.w);
+        self.pre.rebuild_from(self.c, &self.w, lo.saturating_sub(1));
     }
     /// Delta of a move.
     pub fn delta(&self, m: Move) -> f64 {
         match m {
             Move::Reverse { i, j } => delta::two_opt(self.c, &self.w, &self.pre, i, j),
             Move::Segment { i, j, k, rev } => delta::or_opt(self.c, &self.w, &self.pre, i, j, k, rev),
-            Move::Swap { i, j, k } => delta::swap_segments(self.c, &self.w, i, j, k),
-            Move::Exchange { p, q } => delta::exchange(self.c, &self.w, p, q),
+            Move::Swap { i, j, k } => delta::swap_segments(self.c, &self.w, &self.pre, i, j, k),
+            Move::Exchange { p, q } => delta::exchange(self.c, &self.w, &self.pre, p, q),
         }
     }
     /// Applies a move whose delta is `d`; pushes the nodes it touched onto `touched`.
@@ -260,7 +261,7 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let mut best: Option<(f64, Move)> = None;
     let mut try_move = |i: usize, j: usize, k: usize| {
         if i < j && j < k && k <= last {
-            let g = delta::swap_segments(t.c, &t.w, i, j, k);
+            let g = delta::swap_segments(t.c, &t.w, &t.pre, i, j, k);
             if g < -t.eps() && best.is_none_or(|(x, _)| g < x) {
                 best = Some((g, Move::Swap { i, j, k }));
             }
@@ -335,7 +336,7 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
             continue;
         }
         let (p, q) = (pa.min(py), pa.max(py));
-        let g = delta::exchange(t.c, &t.w, p, q);
+        let g = delta::exchange(t.c, &t.w, &t.pre, p, q);
         if g < -t.eps() && best.is_none_or(|(x, _)| g < x) {
             best = Some((g, Move::Exchange { p, q }));
         }
@@ -413,12 +414,21 @@ pub fn local_search<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, moves: Mov
 /// patching start (its matrix copy takes 8 n^2 bytes: 134 MB at 4,096 points).
 pub const AP_MAX: usize = 8192;
 
-/// Largest instance whose ILS runs use a branch-and-bound dive (each node costs O(n^2) per child).
+/// Largest instance whose ILS runs start from branch-and-bound dives (tuned on 730 points; the
+/// candidate graph is built in O(n^2)).
 pub const DIVE_MAX: usize = 2000;
-/// Share of the time left that a dive may take.
-pub const DIVE_SHARE: f64 = 0.3;
-/// Node limit of a dive (what bounds it without a deadline).
+/// Share of the time left that the dives may take. Dives are worth more than kicks where the
+/// bound is tight: 6D N=3 energy at 1 s, 8 seeds, mean 2173.753 with 30%, 2173.716 with 50%,
+/// 2173.704 (every seed optimal) with 70%.
+pub const DIVE_SHARE: f64 = 0.7;
+/// Node limit of one dive.
 pub const DIVE_NODES: u64 = 1000;
+/// Candidate arcs per node, out and in, of a dive.
+pub const DIVE_K: usize = 10;
+/// Dives per run at most (what bounds them without a deadline).
+pub const DIVES: usize = 32;
+/// Separates the dives' random streams from other methods' under one seed.
+const DIVE_SALT: u64 = 0xD1FE;
 
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
 pub const LOOSE_EXTRA: usize = 3;
@@ -532,9 +542,10 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         }
         None => Neighbours::new(c, k),
     };
-    // Where the bound is tight, odd runs start from a short branch-and-bound dive instead: its
-    // first tours beat patching (6D N=3 energy: 2174.05 against 2181.47).
-    let dive = ap.as_ref().filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && runs > 1 && c.len() <= DIVE_MAX);
+    // Where the bound is tight, every run starts from the best of a series of randomised
+    // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
+    // 2173.70-2174.70 against 2181.47).
+    let dive = ap.as_ref().filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX);
     let dive_stop = opt.stop.share(DIVE_SHARE);
     let eps = eps_for(m);
     let moves = match method {
@@ -547,11 +558,11 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         .into_par_iter()
         .enumerate()
         .map(|(r, order)| {
-            let order = match dive.filter(|_| r % 2 == 1) {
+            let order = match dive {
                 Some(a) => {
-                    let upper = path::cost(m, obj, &order);
-                    let dopt = Options { stop: dive_stop.clone(), ..opt.clone() };
-                    super::branch_bound::dive(n, obj, &a.w, &a.sol, upper, DIVE_NODES, &dopt).unwrap_or(order)
+                    let lim = super::dive::Limits { k: DIVE_K, max_nodes: DIVE_NODES, short: true };
+                    let mut rng = super::task_rng(opt.seed ^ DIVE_SALT, r as u64);
+                    super::dive::dives(n, obj, &a.w, &a.sol, &order, &lim, DIVES, &dive_stop, &mut rng).unwrap_or(order)
                 }
                 None => order,
             };

@@ -12,6 +12,7 @@
 
 pub mod branch_bound;
 pub mod brute;
+pub mod dive;
 pub mod held_karp;
 pub mod ils;
 pub mod local;
