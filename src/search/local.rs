@@ -430,6 +430,9 @@ pub const DIVES: usize = 32;
 /// Separates the dives' random streams from other methods' under one seed.
 const DIVE_SALT: u64 = 0xD1FE;
 
+/// Largest loose-bound instance on which every ILS run starts at random.
+pub const RANDOM_START_MAX: usize = 2000;
+
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
 pub const LOOSE_EXTRA: usize = 3;
 
@@ -483,8 +486,12 @@ impl Ap {
 
 fn starts(m: &CostMatrix, obj: Objective, method: Method, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
     let start = match &opt.start {
-        // Where the assignment bound is loose its patched tour is a deep trap (6D time costs);
-        // half the runs start at random instead.
+        // Where the assignment bound is loose its patched tour is a deep trap (6D N=3 time costs:
+        // ILS never leaves it, 699.574). Up to 2,000 points every run starts at random instead
+        // (1 s, 4 seeds: 699.01 against 699.20 with half the runs from the patched tour; 10 s:
+        // 698.46 against 698.50); above, half of them (a random start on 4,096 points does not
+        // finish its first descent in 10 s).
+        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) && m.n() <= RANDOM_START_MAX => &Start::Random,
         Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => &Start::Mixed,
         Start::Auto => &Start::Nn,
         s => s,

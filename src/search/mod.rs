@@ -76,7 +76,10 @@ impl Method {
 /// Where improvement methods start.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Start {
-    /// `Mixed` for `ils`, `Nn` for the others (default).
+    /// For `ils`, by what the assignment bound says: where it is tight (patched tour within
+    /// 1% of it) the best of randomised branch-and-bound dives (up to 2,000 points, else
+    /// `Nn`); where it is loose `Random` (up to 2,000 points, else `Mixed`). `Nn` for the
+    /// other methods. The default.
     Auto,
     /// The better of the best nearest-neighbour path and assignment patching.
     Nn,
