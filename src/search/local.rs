@@ -430,8 +430,11 @@ pub const DIVES: usize = 32;
 /// Separates the dives' random streams from other methods' under one seed.
 const DIVE_SALT: u64 = 0xD1FE;
 
-/// Largest loose-bound instance on which every ILS run starts at random.
-pub const RANDOM_START_MAX: usize = 2000;
+/// Kicks per node with which an ILS run from the patched start on a loose-bound instance probes
+/// it: if none of them improves it, the run starts again from a randomised NN path (keeping the
+/// patched tour if that stays better). On 6D N=3 time costs the patched tour is a trap that
+/// ILS never leaves (699.574 for 10 s); on TSPLIB instances it improves at once.
+pub const PROBE_PER_NODE: u64 = 2;
 
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
 pub const LOOSE_EXTRA: usize = 3;
@@ -486,13 +489,16 @@ impl Ap {
 
 fn starts(m: &CostMatrix, obj: Objective, method: Method, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
     let start = match &opt.start {
-        // Where the assignment bound is loose its patched tour is a deep trap (6D N=3 time costs:
-        // ILS never leaves it, 699.574). Up to 2,000 points every run starts at random instead
-        // (1 s, 4 seeds: 699.01 against 699.20 with half the runs from the patched tour; 10 s:
-        // 698.46 against 698.50); above, half of them (a random start on 4,096 points does not
-        // finish its first descent in 10 s).
-        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) && m.n() <= RANDOM_START_MAX => &Start::Random,
-        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => &Start::Mixed,
+        // Where the assignment bound is loose, even runs start from the better of NN and
+        // patching (they probe it: see `PROBE_PER_NODE`) and odd runs from NN paths out of random
+        // points (uniformly random starts are as good on 6D time costs but miss the optimum of
+        // kro124p and ftv170 at 1 s on one thread).
+        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => {
+            let nn = starts(m, obj, method, &Options { start: Start::Nn, ..opt.clone() }, 1, ap)?.pop().expect("one start");
+            return Ok((0..runs)
+                .map(|r| if r % 2 == 0 { nn.clone() } else { nearest::randomised(m, opt.tie_tol, opt.seed, r as u64) })
+                .collect());
+        }
         Start::Auto => &Start::Nn,
         s => s,
     };
@@ -554,6 +560,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // 2173.70-2174.70 against 2181.47).
     let dive = ap.as_ref().filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX);
     let dive_stop = opt.stop.share(DIVE_SHARE);
+    let probe = ap.as_ref().is_some_and(|a| !a.tight) && method == Method::Ils && opt.start == Start::Auto;
     let eps = eps_for(m);
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
@@ -578,10 +585,34 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
             let mut t = Tour::new(c, &walk, eps);
             let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
             let mut stopped = false;
-            if method == Method::Ils {
-                let (e, s) = ils::iterate(&mut t, &nb, opt, r as u64);
+            let mut fallback = None;
+            let mut ils_opt = opt.clone();
+            if probe && r % 2 == 0 {
+                let kicks = PROBE_PER_NODE * n as u64;
+                let first = t.cost;
+                let (e, s) = ils::iterate(
+                    &mut t,
+                    &nb,
+                    &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), ..opt.clone() },
+                    r as u64,
+                );
                 evals += e;
                 stopped = s;
+                ils_opt.iterations = opt.iterations.map(|k| k.saturating_sub(kicks));
+                if t.cost >= first - eps && !stopped && ils_opt.iterations != Some(0) {
+                    let order = nearest::randomised(m, opt.tie_tol, opt.seed, (runs + r) as u64);
+                    let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
+                    fallback = Some(std::mem::replace(&mut t, Tour::new(c, &walk, eps)));
+                    evals += local_search(&mut t, &nb, moves, &opt.stop);
+                }
+            }
+            if method == Method::Ils && !stopped && ils_opt.iterations != Some(0) {
+                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64);
+                evals += e;
+                stopped = s;
+            }
+            if let Some(f) = fallback.filter(|f| f.cost < t.cost) {
+                t = f;
             }
             pb.inc(1);
             let mut order = t.order();
