@@ -431,9 +431,12 @@ pub const DIVES: usize = 32;
 const DIVE_SALT: u64 = 0xD1FE;
 
 /// Kicks per node with which an ILS run from the patched start on a loose-bound instance probes
-/// it: if none of them improves it, the run starts again from a randomised NN path (keeping the
+/// it: if none of them improves it, the run starts again from a random order (keeping the
 /// patched tour if that stays better). On 6D N=3 time costs the patched tour is a trap that
-/// ILS never leaves (699.574 for 10 s); on TSPLIB instances it improves at once.
+/// ILS never leaves (699.574 for 10 s); on TSPLIB instances it improves at once, and a random
+/// start there can miss the optimum at 1 s on one thread (kro124p 37053, ftv170 2780). Random
+/// orders rather than randomised NN paths: on 6D time those reached 698.82 at 10 s (2 seeds)
+/// against 698.40.
 pub const PROBE_PER_NODE: u64 = 2;
 
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
@@ -490,15 +493,8 @@ impl Ap {
 fn starts(m: &CostMatrix, obj: Objective, method: Method, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
     let start = match &opt.start {
         // Where the assignment bound is loose, even runs start from the better of NN and
-        // patching (they probe it: see `PROBE_PER_NODE`) and odd runs from NN paths out of random
-        // points (uniformly random starts are as good on 6D time costs but miss the optimum of
-        // kro124p and ftv170 at 1 s on one thread).
-        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => {
-            let nn = starts(m, obj, method, &Options { start: Start::Nn, ..opt.clone() }, 1, ap)?.pop().expect("one start");
-            return Ok((0..runs)
-                .map(|r| if r % 2 == 0 { nn.clone() } else { nearest::randomised(m, opt.tie_tol, opt.seed, r as u64) })
-                .collect());
-        }
+        // patching (and probe it: see `PROBE_PER_NODE`), odd runs at random.
+        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => &Start::Mixed,
         Start::Auto => &Start::Nn,
         s => s,
     };
@@ -600,7 +596,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 stopped = s;
                 ils_opt.iterations = opt.iterations.map(|k| k.saturating_sub(kicks));
                 if t.cost >= first - eps && !stopped && ils_opt.iterations != Some(0) {
-                    let order = nearest::randomised(m, opt.tie_tol, opt.seed, (runs + r) as u64);
+                    let order = sample::random_order(m.n(), opt.seed, (runs + r) as u64);
                     let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
                     fallback = Some(std::mem::replace(&mut t, Tour::new(c, &walk, eps)));
                     evals += local_search(&mut t, &nb, moves, &opt.stop);

@@ -78,8 +78,8 @@ impl Method {
 pub enum Start {
     /// For `ils`, by what the assignment bound says: where it is tight (patched tour within
     /// 1% of it) the best of randomised branch-and-bound dives (up to 2,000 points, else
-    /// `Nn`); where it is loose `Random` (up to 2,000 points, else `Mixed`). `Nn` for the
-    /// other methods. The default.
+    /// `Nn`); where it is loose `Mixed`, the even runs probing their start and restarting at
+    /// random if ILS cannot improve it. `Nn` for the other methods. The default.
     Auto,
     /// The better of the best nearest-neighbour path and assignment patching.
     Nn,

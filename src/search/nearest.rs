@@ -49,14 +49,6 @@ pub fn run_from(m: &CostMatrix, start: u32, tol: f64, rng: &mut impl Rng, hist: 
     order
 }
 
-/// One run from a start point drawn by `(seed, task)`, ties drawn within `tol`: a cheap,
-/// different start per task.
-pub fn randomised(m: &CostMatrix, tol: f64, seed: u64, task: u64) -> Vec<u32> {
-    let mut rng = super::task_rng(seed ^ SALT ^ 0x5EED, task);
-    let start = rng.gen_range(0..m.n() as u32);
-    run_from(m, start, tol, &mut rng, &mut Vec::new())
-}
-
 /// The start point of every run under the rule.
 pub fn start_points(n: usize, runs: usize, rule: NnStarts, seed: u64) -> Vec<u32> {
     let random = |k: usize| {
