@@ -83,6 +83,20 @@ pub fn from_successors(succ: &[usize], n: usize, obj: Objective) -> Vec<u32> {
     order
 }
 
+/// The inverse of [`from_successors`]: the successor array, over the tour matrix's nodes, of
+/// the closed walk through `order` (the dummy `n` closes an open path).
+pub fn to_successors(order: &[u32], n: usize, obj: Objective) -> Vec<usize> {
+    let walk: Vec<usize> = match obj {
+        Objective::Path => std::iter::once(n).chain(order.iter().map(|&x| x as usize)).collect(),
+        Objective::Tour => order.iter().map(|&x| x as usize).collect(),
+    };
+    let mut succ = vec![0; walk.len()];
+    for (p, &x) in walk.iter().enumerate() {
+        succ[x] = walk[(p + 1) % walk.len()];
+    }
+    succ
+}
+
 /// Validates, then returns the cost.
 pub fn checked_cost(m: &CostMatrix, obj: Objective, order: &[u32]) -> Result<f64> {
     validate(order, m.n())?;

@@ -15,7 +15,7 @@
 //! use phasetsp::bound::assignment::Assignment;
 //! use phasetsp::path::Objective;
 //! use phasetsp::search::{dive, Stop};
-//! let lim = dive::Limits { k: 4, max_nodes: 100, short: false };
+//! let lim = dive::Limits { max_nodes: 100, short: false };
 //! // Two 2-cycles (0 1) and (2 3) are the assignment; the cheapest tour joins them.
 //! let inf = f64::INFINITY;
 //! #[rustfmt::skip]
@@ -26,8 +26,11 @@
 //! let root = Assignment::solve(4, &w).unwrap();
 //! // Start from the worst tour, 0 2 1 3 (cost 24); the dive finds 0 1 3 2 (cost 8).
 //! let mut rng = phasetsp::search::task_rng(1, 0);
-//! let tour = dive::dives(4, Objective::Tour, &w, &root, &[0, 2, 1, 3], &lim, 1, &Stop::new(), &mut rng).unwrap();
-//! let cost: f64 = dive::successors(&tour, Objective::Tour, 4).iter().enumerate().map(|(i, &j)| w[i * 4 + j]).sum();
+//! let start = [0, 2, 1, 3];
+//! let cand = dive::Candidates::new(4, Objective::Tour, &w, &root, &start, 4);
+//! let tour = cand.dives(&start, &lim, 1, &Stop::new(), &mut rng).unwrap();
+//! let succ = phasetsp::path::to_successors(&tour, 4, Objective::Tour);
+//! let cost: f64 = succ.iter().enumerate().map(|(i, &j)| w[i * 4 + j]).sum();
 //! assert_eq!(cost, 8.0);
 //! ```
 
@@ -53,14 +56,14 @@ struct SparseAp {
 }
 
 /// The candidate arcs (row lists of `(column, cost)`) and the branching rules in force.
-struct Graph {
-    adj: Vec<Vec<(u32, f64)>>,
+struct Graph<'a> {
+    adj: &'a [Vec<(u32, f64)>],
     fix_out: Vec<u32>,
     fix_in: Vec<u32>,
     ban: Vec<Vec<u32>>,
 }
 
-impl Graph {
+impl Graph<'_> {
     #[inline]
     fn allowed(&self, i: usize, j: u32) -> bool {
         (self.fix_out[i] == NONE || self.fix_out[i] == j)
@@ -83,7 +86,7 @@ impl SparseAp {
     /// Re-solves after row `a` lost its column (its arc was banned): the shortest augmenting
     /// path in reduced costs from `a` to the one free column. False when none exists or when
     /// it would raise the cost by `limit` or more (the child could not beat the best tour).
-    fn augment(&mut self, a: usize, g: &Graph, s: &mut Scratch, limit: f64) -> bool {
+    fn augment(&mut self, a: usize, g: &Graph<'_>, s: &mut Scratch, limit: f64) -> bool {
         // Distances are >= 0, so the bits of an f64 order like the number.
         let key = |d: f64| d.max(0.0).to_bits();
         let relax = |s: &mut Scratch, j: u32, d: f64, from: u32| {
@@ -163,7 +166,7 @@ impl SparseAp {
 }
 
 struct Dive<'a> {
-    g: Graph,
+    g: Graph<'a>,
     s: Scratch,
     /// Tour matrix, for the exact cost of a tour found.
     w: &'a [f64],
@@ -198,7 +201,7 @@ impl Dive<'_> {
         let succ: Vec<usize> = ap.col_of.iter().map(|&j| j as usize).collect();
         let cyc = cycles(&succ);
         if cyc.len() == 1 {
-            let exact: f64 = succ.iter().enumerate().map(|(i, &j)| self.w[i * self.n + j]).sum();
+            let exact = walk_cost(self.w, self.n, &succ);
             if exact < self.best {
                 if self.first == 0 {
                     self.first = self.nodes;
@@ -255,134 +258,124 @@ impl Dive<'_> {
     }
 }
 
-/// Candidate arcs of each row: its `k` cheapest by reduced cost, each column's `k` cheapest,
-/// the root assignment's arcs and the arcs of `start` (a successor array).
-fn candidates(big: usize, w: &[f64], root: &Assignment, start: &[usize], k: usize) -> Vec<Vec<(u32, f64)>> {
-    let (u, v) = root.duals();
-    let rc = |i: usize, j: usize| w[i * big + j] - u[i] - v[j];
-    let pick = |mut idx: Vec<u32>, key: &dyn Fn(usize) -> f64| {
-        let cmp = |a: &u32, b: &u32| key(*a as usize).total_cmp(&key(*b as usize)).then(a.cmp(b));
-        if k < idx.len() {
-            idx.select_nth_unstable_by(k, cmp);
-            idx.truncate(k);
+/// Cost of the closed walk `succ` in the `big x big` matrix `w`.
+fn walk_cost(w: &[f64], big: usize, succ: &[usize]) -> f64 {
+    succ.iter().enumerate().map(|(i, &j)| w[i * big + j]).sum()
+}
+
+/// The sparse graph the dives run on, built once (O(n^2)) for every dive of every run: each
+/// row's `k` cheapest arcs by reduced cost, each column's `k` cheapest, the root assignment's
+/// arcs and the arcs of a start tour (so that one tour always exists).
+pub struct Candidates<'a> {
+    n: usize,
+    obj: Objective,
+    w: &'a [f64],
+    root: &'a Assignment,
+    adj: Vec<Vec<(u32, f64)>>,
+}
+
+impl<'a> Candidates<'a> {
+    /// The candidates of the solved `root` of the tour matrix `w` (size `root.size()`: `n` real
+    /// nodes and, for open paths, the dummy), with the arcs of `start` (an order of the real
+    /// nodes).
+    pub fn new(n: usize, obj: Objective, w: &'a [f64], root: &'a Assignment, start: &[u32], k: usize) -> Self {
+        let big = root.size();
+        let start = path::to_successors(start, n, obj);
+        let (u, v) = root.duals();
+        let rc = |i: usize, j: usize| w[i * big + j] - u[i] - v[j];
+        let pick = |mut idx: Vec<u32>, key: &dyn Fn(usize) -> f64| {
+            let cmp = |a: &u32, b: &u32| key(*a as usize).total_cmp(&key(*b as usize)).then(a.cmp(b));
+            if k < idx.len() {
+                idx.select_nth_unstable_by(k, cmp);
+                idx.truncate(k);
+            }
+            idx
+        };
+        let mut rows: Vec<Vec<u32>> =
+            (0..big).map(|i| pick((0..big as u32).filter(|&j| w[i * big + j as usize].is_finite()).collect(), &|j| rc(i, j))).collect();
+        for j in 0..big {
+            for i in pick((0..big as u32).filter(|&i| w[i as usize * big + j].is_finite()).collect(), &|i| rc(i, j)) {
+                rows[i as usize].push(j as u32);
+            }
         }
-        idx
-    };
-    let mut rows: Vec<Vec<u32>> =
-        (0..big).map(|i| pick((0..big as u32).filter(|&j| w[i * big + j as usize].is_finite()).collect(), &|j| rc(i, j))).collect();
-    for j in 0..big {
-        for i in pick((0..big as u32).filter(|&i| w[i as usize * big + j].is_finite()).collect(), &|i| rc(i, j)) {
-            rows[i as usize].push(j as u32);
+        for (i, &j) in root.successors().iter().enumerate().chain(start.iter().enumerate()) {
+            rows[i].push(j as u32);
         }
+        let adj = rows
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut r)| {
+                r.sort_unstable();
+                r.dedup();
+                r.into_iter().map(|j| (j, w[i * big + j as usize])).collect()
+            })
+            .collect();
+        Candidates { n, obj, w, root, adj }
     }
-    for (i, &j) in root.successors().iter().enumerate().chain(start.iter().enumerate()) {
-        rows[i].push(j as u32);
+
+    /// Up to `count` dives, each within `lim` and all until `stop`: the cheapest tour met below
+    /// the cost of `start` (a valid order of the real nodes), or `None`. Ties between subtours
+    /// and between children of equal bound (many, on symmetric grids) are broken by `rng`, so
+    /// each dive is different; each looks only for tours below the best so far.
+    pub fn dives(&self, start: &[u32], lim: &Limits, count: usize, stop: &Stop, rng: &mut Xoshiro256PlusPlus) -> Option<Vec<u32>> {
+        let (n, obj, w, root) = (self.n, self.obj, self.w, self.root);
+        let big = root.size();
+        let upper = walk_cost(w, big, &path::to_successors(start, n, obj));
+        let g = Graph { adj: &self.adj, fix_out: vec![NONE; big], fix_in: vec![NONE; big], ban: vec![Vec::new(); big] };
+        let (u, v) = root.duals();
+        let col_of: Vec<u32> = root.successors().iter().map(|&j| j as u32).collect();
+        let mut row_of = vec![NONE; big];
+        for (i, &j) in col_of.iter().enumerate() {
+            row_of[j as usize] = i as u32;
+        }
+        let ap = SparseAp { cost: root.cost(w), col_of, row_of, u, v };
+        let s = Scratch {
+            dist: vec![f64::INFINITY; big],
+            pred: vec![NONE; big],
+            done: vec![false; big],
+            touched: Vec::new(),
+            scanned: Vec::new(),
+            heap: BinaryHeap::new(),
+        };
+        let mut d = Dive {
+            g,
+            s,
+            w,
+            n: big,
+            best: upper - 1e-9 * upper.abs().max(1.0),
+            best_succ: None,
+            nodes: 0,
+            lim: *lim,
+            stop,
+            first: 0,
+            cap: u64::MAX,
+            rng,
+        };
+        let mut hint = 0;
+        for _ in 0..count {
+            d.cap = if lim.short && hint > 0 { 2 * hint } else { u64::MAX };
+            if stop.done() {
+                break;
+            }
+            d.nodes = 0;
+            d.first = 0;
+            d.explore(ap.clone());
+            if d.first > 0 && hint == 0 {
+                hint = d.first;
+            }
+        }
+        d.best_succ.map(|s| path::from_successors(&s, n, obj))
     }
-    rows.into_iter()
-        .enumerate()
-        .map(|(i, mut r)| {
-            r.sort_unstable();
-            r.dedup();
-            r.into_iter().map(|j| (j, w[i * big + j as usize])).collect()
-        })
-        .collect()
 }
 
 /// How far a dive goes.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
-    /// Candidate arcs per node, out and in (by reduced cost).
-    pub k: usize,
     /// Nodes at most.
     pub max_nodes: u64,
     /// Stop at twice the nodes the first tour took: the dive's first tours are what it is for,
     /// and backtracking at the bottom of the tree rarely beats them.
     pub short: bool,
-}
-
-/// The successor array of `order` (real nodes; the dummy `n` closes an open path).
-pub fn successors(order: &[u32], obj: Objective, n: usize) -> Vec<usize> {
-    let walk: Vec<usize> = match obj {
-        Objective::Path => std::iter::once(n).chain(order.iter().map(|&x| x as usize)).collect(),
-        Objective::Tour => order.iter().map(|&x| x as usize).collect(),
-    };
-    let mut succ = vec![0; walk.len()];
-    for (p, &x) in walk.iter().enumerate() {
-        succ[x] = walk[(p + 1) % walk.len()];
-    }
-    succ
-}
-
-/// Dives from the solved `root` of the tour matrix `w` (size `root.size()`: `n` real nodes and,
-/// for open paths, the dummy) over each node's `lim.k` best candidate arcs, within `lim` and
-/// until `stop`: the cheapest tour it met below the cost of `start` (a
-/// valid order of the real nodes), or `None`. Ties between subtours and between children of
-/// equal bound (many, on symmetric grids) are broken by `rng`, so each of the `count` dives is
-/// different; each looks only for tours below the best so far.
-#[allow(clippy::too_many_arguments)]
-pub fn dives(
-    n: usize,
-    obj: Objective,
-    w: &[f64],
-    root: &Assignment,
-    start: &[u32],
-    lim: &Limits,
-    count: usize,
-    stop: &Stop,
-    rng: &mut Xoshiro256PlusPlus,
-) -> Option<Vec<u32>> {
-    let big = root.size();
-    let first = successors(start, obj, n);
-    let upper: f64 = first.iter().enumerate().map(|(i, &j)| w[i * big + j]).sum();
-    let g = Graph {
-        adj: candidates(big, w, root, &first, lim.k),
-        fix_out: vec![NONE; big],
-        fix_in: vec![NONE; big],
-        ban: vec![Vec::new(); big],
-    };
-    let (u, v) = root.duals();
-    let col_of: Vec<u32> = root.successors().iter().map(|&j| j as u32).collect();
-    let mut row_of = vec![NONE; big];
-    for (i, &j) in col_of.iter().enumerate() {
-        row_of[j as usize] = i as u32;
-    }
-    let ap = SparseAp { cost: root.cost(w), col_of, row_of, u, v };
-    let s = Scratch {
-        dist: vec![f64::INFINITY; big],
-        pred: vec![NONE; big],
-        done: vec![false; big],
-        touched: Vec::new(),
-        scanned: Vec::new(),
-        heap: BinaryHeap::new(),
-    };
-    let mut d = Dive {
-        g,
-        s,
-        w,
-        n: big,
-        best: upper - 1e-9 * upper.abs().max(1.0),
-        best_succ: None,
-        nodes: 0,
-        lim: *lim,
-        stop,
-        first: 0,
-        cap: u64::MAX,
-        rng,
-    };
-    let mut hint = 0;
-    for _ in 0..count {
-        d.cap = if lim.short && hint > 0 { 2 * hint } else { u64::MAX };
-        if stop.done() {
-            break;
-        }
-        d.nodes = 0;
-        d.first = 0;
-        d.explore(ap.clone());
-        if d.first > 0 && hint == 0 {
-            hint = d.first;
-        }
-    }
-    d.best_succ.map(|s| path::from_successors(&s, n, obj))
 }
 
 #[cfg(test)]
@@ -411,8 +404,8 @@ mod tests {
                 let root = Assignment::solve(big, &w).unwrap();
                 let start: Vec<u32> = (0..n as u32).collect();
                 let brute = crate::search::brute::solve(&m, obj, &Default::default()).unwrap();
-                let found =
-                    dives(n, obj, &w, &root, &start, &Limits { k: big, max_nodes: u64::MAX, short: false }, 1, &Stop::new(), &mut rng);
+                let cand = Candidates::new(n, obj, &w, &root, &start, big);
+                let found = cand.dives(&start, &Limits { max_nodes: u64::MAX, short: false }, 1, &Stop::new(), &mut rng);
                 let best = found.as_ref().map_or(path::cost(&m, obj, &start), |p| path::cost(&m, obj, p));
                 assert!((best - brute.cost).abs() < 1e-9, "seed {seed} {obj:?}: dive {best}, brute {}", brute.cost);
                 if let Some(p) = found {
@@ -432,17 +425,9 @@ mod tests {
             let (big, w) = tour_matrix(&m, Objective::Path);
             let root = Assignment::solve(big, &w).unwrap();
             let start: Vec<u32> = (0..n as u32).rev().collect();
-            if let Some(p) = dives(
-                n,
-                Objective::Path,
-                &w,
-                &root,
-                &start,
-                &Limits { k: 3, max_nodes: 200, short: true },
-                4,
-                &Stop::new(),
-                &mut crate::search::task_rng(seed, 0),
-            ) {
+            let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
+            let lim = Limits { max_nodes: 200, short: true };
+            if let Some(p) = cand.dives(&start, &lim, 4, &Stop::new(), &mut crate::search::task_rng(seed, 0)) {
                 path::validate(&p, n).unwrap();
                 assert!(path::cost(&m, Objective::Path, &p) < path::cost(&m, Objective::Path, &start));
             }

@@ -276,7 +276,7 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let cost = |x: u32, y: u32| t.c.c(x as usize, y as usize);
     if i < last {
         let b = t.w[i + 1];
-        let cut = cost(a, b);
+        let cut = t.pre.arc[i];
         for &e in &nb.out[a as usize] {
             let pe = pos(e);
             if pe < i + 2 || (nb.prune && cost(a, e) >= cut) {
@@ -291,7 +291,7 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let j = p;
     if j >= 1 && j < last {
         let e = t.w[j + 1];
-        let cut = cost(a, e);
+        let cut = t.pre.arc[j];
         for &g in &nb.out[a as usize] {
             let pg = pos(g);
             if pg < j + 2 || (nb.prune && cost(a, g) >= cut) {
@@ -306,7 +306,7 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let k = p;
     if k >= 2 {
         let g = t.w[k + 1];
-        let cut = cost(a, g);
+        let cut = t.pre.arc[k];
         for &b in &nb.out[a as usize] {
             let pb = pos(b);
             if pb == 0 || pb > k || (nb.prune && cost(a, b) >= cut) {
@@ -554,7 +554,11 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // Where the bound is tight, every run starts from the best of a series of randomised
     // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
     // 2173.70-2174.70 against 2181.47).
-    let dive = ap.as_ref().filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX);
+    // Every run has the same start here, so one candidate graph serves them all.
+    let dive = ap
+        .as_ref()
+        .filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX)
+        .map(|a| super::dive::Candidates::new(n, obj, &a.w, &a.sol, &init[0], DIVE_K));
     let dive_stop = opt.stop.share(DIVE_SHARE);
     let probe = ap.as_ref().is_some_and(|a| !a.tight) && method == Method::Ils && opt.start == Start::Auto;
     let eps = eps_for(m);
@@ -563,22 +567,28 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false },
         _ => MoveSet::ALL,
     };
+    // The walk of an order: the dummy (node n) first for open paths; the tour as given otherwise.
+    let walk = |order: Vec<u32>| -> Vec<u32> {
+        if obj == Objective::Path {
+            std::iter::once(n as u32).chain(order).collect()
+        } else {
+            order
+        }
+    };
     let pb = super::stop::progress(opt.progress && method == Method::Ils, runs as u64, "ils runs");
     let results: Vec<(f64, Vec<u32>, u64, bool)> = init
         .into_par_iter()
         .enumerate()
         .map(|(r, order)| {
-            let order = match dive {
-                Some(a) => {
-                    let lim = super::dive::Limits { k: DIVE_K, max_nodes: DIVE_NODES, short: true };
+            let order = match &dive {
+                Some(cand) => {
+                    let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true };
                     let mut rng = super::task_rng(opt.seed ^ DIVE_SALT, r as u64);
-                    super::dive::dives(n, obj, &a.w, &a.sol, &order, &lim, DIVES, &dive_stop, &mut rng).unwrap_or(order)
+                    cand.dives(&order, &lim, DIVES, &dive_stop, &mut rng).unwrap_or(order)
                 }
                 None => order,
             };
-            // The walk: the dummy (node n) first for open paths; the tour as given otherwise.
-            let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
-            let mut t = Tour::new(c, &walk, eps);
+            let mut t = Tour::new(c, &walk(order), eps);
             let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
             let mut stopped = false;
             let mut fallback = None;
@@ -596,9 +606,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 stopped = s;
                 ils_opt.iterations = opt.iterations.map(|k| k.saturating_sub(kicks));
                 if t.cost >= first - eps && !stopped && ils_opt.iterations != Some(0) {
-                    let order = sample::random_order(m.n(), opt.seed, (runs + r) as u64);
-                    let walk: Vec<u32> = if obj == Objective::Path { std::iter::once(n as u32).chain(order).collect() } else { order };
-                    fallback = Some(std::mem::replace(&mut t, Tour::new(c, &walk, eps)));
+                    let order = sample::random_order(n, opt.seed, (runs + r) as u64);
+                    fallback = Some(std::mem::replace(&mut t, Tour::new(c, &walk(order), eps)));
                     evals += local_search(&mut t, &nb, moves, &opt.stop);
                 }
             }

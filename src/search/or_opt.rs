@@ -35,11 +35,11 @@ pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<
                 let before = ins[head as usize]
                     .iter()
                     .map(|&x| t.pos[x as usize] as usize)
-                    .filter(|&k| k <= last && (!nb.prune || c(t.w[k], head) < c(t.w[k], t.w[k + 1])));
+                    .filter(|&k| k <= last && (!nb.prune || c(t.w[k], head) < t.pre.arc[k]));
                 let after = outs[tail as usize]
                     .iter()
                     .map(|&y| (t.pos[y as usize] as usize).wrapping_sub(1))
-                    .filter(|&k| k <= last && (!nb.prune || c(tail, t.w[k + 1]) < c(t.w[k], t.w[k + 1])));
+                    .filter(|&k| k <= last && (!nb.prune || c(tail, t.w[k + 1]) < t.pre.arc[k]));
                 for k in before.chain(after) {
                     if k + 1 >= i && k <= j || k > last {
                         continue;
