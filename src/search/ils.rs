@@ -1,7 +1,9 @@
 //! Iterated local search: kick a local optimum by shuffling a short run of consecutive points,
 //! repair it with the full local search started only from the touched nodes, and keep the result when it is no
 //! worse (equal-cost moves let the walk drift across the large plateaus of tied costs); after a
-//! long stall without a new best, the kicked tour is kept even if worse.
+//! long stall without a new best, the kicked tour is kept even if worse ([`Escape::Kick`]), or,
+//! for runs whose start may hold them, every second stall restarts from a random order
+//! ([`Escape::Restart`]).
 //!
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
@@ -22,9 +24,23 @@ pub const STALL_PER_NODE: u64 = 20;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
+/// What a run does after `STALL_PER_NODE` x n kicks without a new best.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Escape {
+    /// Keep one longer kick even if worse: a step out of the basin.
+    Kick,
+    /// Alternate: the first stall escapes by a kick, the second starts again from a uniformly
+    /// random order (the best so far is kept), and so on. For runs whose start leads into a
+    /// basin that kicks do not leave: on 6D N=3 time the nearest-neighbour start (703.46
+    /// after local search) leads to 699.574, where the kick escape stays for 10 s and more
+    /// (one thread at 10 s, seeds 1-3: 699.466 before, 698.875 with this). Restarting at
+    /// every stall did better there (698.68) but missed ftv70's optimum at 1 s on one thread.
+    Restart,
+}
+
 /// Improves `t` in place; returns (kicks plus local-search moves applied, stopped by the clock
 /// or an interrupt rather than by the kick count).
-pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, run: u64) -> (u64, bool) {
+pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, run: u64, escape: Escape) -> (u64, bool) {
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
@@ -42,6 +58,7 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
     let mut moves = 0;
     let mut it = 0;
     let mut stall = 0u64;
+    let mut escapes = 0u64;
     let stall_limit = STALL_PER_NODE * n as u64;
     while it < max_iter {
         if stop.done() {
@@ -66,12 +83,29 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
                 queue.push_back(x);
             }
         }
+        if escape == Escape::Restart && stall >= stall_limit && escapes % 2 == 1 {
+            escapes += 1;
+            t.w[1..=last].shuffle(&mut rng);
+            t.reindex(0, last);
+            t.cost = t.pre.fwd[last + 1];
+            queue.clear();
+            queue.extend(&t.w[..=last]);
+            queued.fill(true);
+            moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
+            cur.clone_from(t);
+            if t.cost < best.cost - t.eps() {
+                best.clone_from(t);
+            }
+            stall = 0;
+            continue;
+        }
         moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
         stall += 1;
         if t.cost <= cur.cost + t.eps() || stall > stall_limit {
             // After a long stall the kicked tour is accepted anyway: a step out of the basin.
             if stall > stall_limit {
                 stall = 0;
+                escapes += 1;
             }
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {
@@ -84,4 +118,39 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
     }
     t.clone_from(&best);
     (moves + it, stop.done())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use phasetsp_kernels::path_cost::{walk_cost, Dense};
+    use rand::SeedableRng;
+
+    /// Both escapes return a valid tour, no worse than the start, whose cost is what the tour
+    /// says; with a kick count the result depends only on the seed. 40 points and 6 stall
+    /// periods of kicks: the restart escape runs several times.
+    #[test]
+    fn escapes_keep_a_valid_tour_no_worse_than_the_start() {
+        let n = 40;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..50) as f64 }).collect();
+        let c = Dense { c: &m, n };
+        let nb = Neighbours::new(&c, 6);
+        let order: Vec<u32> = (0..n as u32).collect();
+        let opt = Options { iterations: Some(6 * STALL_PER_NODE * n as u64), ..Options::default() };
+        for escape in [Escape::Kick, Escape::Restart] {
+            let go = || {
+                let mut t = Tour::new(&c, &order, 1e-9);
+                let start = t.cost;
+                iterate(&mut t, &nb, &opt, 3, escape);
+                assert!(t.cost <= start + 1e-9, "{escape:?}");
+                assert!((walk_cost(&c, &t.w) - t.cost).abs() < 1e-9, "{escape:?}");
+                let mut seen = t.order();
+                seen.sort_unstable();
+                assert_eq!(seen, order, "{escape:?}");
+                t.w
+            };
+            assert_eq!(go(), go(), "{escape:?}");
+        }
+    }
 }

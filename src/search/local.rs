@@ -430,13 +430,14 @@ pub const DIVES: usize = 32;
 /// Separates the dives' random streams from other methods' under one seed.
 const DIVE_SALT: u64 = 0xD1FE;
 
-/// Kicks per node with which an ILS run from the patched start on a loose-bound instance probes
-/// it: if none of them improves it, the run starts again from a random order (keeping the
-/// patched tour if that stays better). On 6D N=3 time costs the patched tour is a trap that
-/// ILS never leaves (699.574 for 10 s); on TSPLIB instances it improves at once, and a random
-/// start there can miss the optimum at 1 s on one thread (kro124p 37053, ftv170 2780). Random
-/// orders rather than randomised NN paths: on 6D time those reached 698.82 at 10 s (2 seeds)
-/// against 698.40.
+/// Kicks per node with which an ILS run from the NN/patching start on a loose-bound instance
+/// probes it: if none of them improves it, the run starts again from a random order (keeping
+/// the start if that stays better). On TSPLIB instances the start improves at once, and a
+/// random start there can miss the optimum at 1 s on one thread (kro124p 37053, ftv170 2780).
+/// On 6D N=3 time it improves too (703.46 to about 700.3), so the probe passes, but ILS then
+/// settles at 699.574 and stays: what gets such runs out is the stall restart
+/// ([`ils::Escape::Restart`]). Random orders rather than randomised NN paths: on 6D time
+/// those reached 698.82 at 10 s (2 seeds) against 698.40.
 pub const PROBE_PER_NODE: u64 = 2;
 
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
@@ -601,6 +602,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                     &nb,
                     &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), ..opt.clone() },
                     r as u64,
+                    ils::Escape::Kick,
                 );
                 evals += e;
                 stopped = s;
@@ -612,7 +614,10 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 }
             }
             if method == Method::Ils && !stopped && ils_opt.iterations != Some(0) {
-                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64);
+                // A run from the NN/patching start on a loose-bound instance restarts at random
+                // when it stalls: the start's basin can hold it for good (6D N=3 time).
+                let escape = if probe && r % 2 == 0 { ils::Escape::Restart } else { ils::Escape::Kick };
+                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape);
                 evals += e;
                 stopped = s;
             }

@@ -79,13 +79,14 @@ pub enum Start {
     /// For `ils`, by what the assignment bound says: where it is tight (patched tour within
     /// 1% of it) the best of randomised branch-and-bound dives (up to 2,000 points, else
     /// `Nn`); where it is loose `Mixed`, the even runs probing their start and restarting at
-    /// random if ILS cannot improve it. `Nn` for the other methods. The default.
+    /// random if ILS cannot improve it, and at every second stall. `Nn` for the other methods.
+    /// The default.
     Auto,
     /// The better of the best nearest-neighbour path and assignment patching.
     Nn,
     /// Even runs from `Nn`, odd runs from random orders: one basin deepened, others explored
-    /// (on 6D time costs, whose 12 distinct arc values make huge plateaus, the patching start
-    /// is a deep trap that random starts avoid; on energy costs it is nearly optimal).
+    /// (on 6D time costs, whose 12 distinct arc values make huge plateaus, the NN/patching start
+    /// leads ILS into a deep trap that random starts avoid; on energy costs it is nearly optimal).
     Mixed,
     /// A uniformly random permutation per run.
     Random,
