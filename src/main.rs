@@ -149,7 +149,8 @@ struct SearchArgs {
     #[arg(long, default_value_t = 100_000)]
     samples: u64,
     /// Start of improvement methods: auto (for ils: branch-and-bound dives where the assignment
-    /// bound is tight, mixed where it is loose; else nn), nn (the better of nearest
+    /// bound is tight, mixed where it is loose, random where it is loose and the costs take at
+    /// most 32 distinct values; else nn), nn (the better of nearest
     /// neighbour and assignment patching), mixed (even runs nn, odd runs random), random, or a
     /// file with a comma-separated order.
     #[arg(long, default_value = "auto")]

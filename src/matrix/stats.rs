@@ -147,3 +147,48 @@ pub fn stats(m: &CostMatrix, seed: u64) -> MatrixStats {
         instance_id: m.meta.instance_id.clone(),
     }
 }
+
+/// True when the off-diagonal entries of `m` take at most `limit` distinct values: a plateau
+/// instance, where greedy starts break huge ties blindly. Stops at the first value past the
+/// limit, so it costs a few entries on most matrices and one pass (no allocation beyond
+/// `limit` values) on plateau ones.
+pub fn few_distinct(m: &CostMatrix, limit: usize) -> bool {
+    let mut seen: Vec<u64> = Vec::with_capacity(limit + 1);
+    let mut last = None;
+    for i in 0..m.n() {
+        for (j, v) in m.row(i).iter().enumerate() {
+            let b = v.to_bits();
+            if j == i || last == Some(b) {
+                continue;
+            }
+            last = Some(b);
+            if !seen.contains(&b) {
+                if seen.len() == limit {
+                    return false;
+                }
+                seen.push(b);
+            }
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matrix::MatrixMeta;
+
+    /// `few_distinct` agrees with the full count of `stats` at, below and above the limit, and
+    /// ignores the diagonal.
+    #[test]
+    fn few_distinct_agrees_with_the_full_count() {
+        for (n, modulus) in [(6, 3), (9, 7), (12, 50), (20, 400)] {
+            let data: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { -1.0 } else { ((k * 7919) % modulus) as f64 }).collect();
+            let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
+            let d = stats(&m, 1).distinct_values as usize;
+            for limit in [d.saturating_sub(1), d, d + 1] {
+                assert_eq!(few_distinct(&m, limit), d <= limit, "n {n}, {d} values, limit {limit}");
+            }
+        }
+    }
+}

@@ -491,17 +491,33 @@ impl Ap {
     }
 }
 
-fn starts(m: &CostMatrix, obj: Objective, method: Method, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
-    let start = match &opt.start {
-        // Where the assignment bound is loose, even runs start from the better of NN and
-        // patching (and probe it: see `PROBE_PER_NODE`), odd runs at random.
-        Start::Auto if method == Method::Ils && ap.is_some_and(|a| !a.tight) => &Start::Mixed,
-        Start::Auto => &Start::Nn,
-        s => s,
-    };
+/// Plateau instances: at most this many distinct arc costs (6D N=3 time: 12; the TSPLIB
+/// instances with a loose bound: 116 and more).
+pub const PLATEAU_VALUES: usize = 32;
+/// Largest plateau instance whose ILS runs all start at random (6D N=4 time, 4,097 nodes:
+/// 2950.25 at 10 s from random starts against 2946.98 with the NN start in the mix).
+pub const PLATEAU_MAX: usize = 2000;
+
+/// What `Start::Auto` means for ILS: where the assignment bound is loose, even runs start from
+/// the better of NN and patching (and probe it: see `PROBE_PER_NODE`), odd runs at random;
+/// on plateau instances every run at random. There the NN start leads ILS into a trap (6D N=3
+/// time, 1 s, seeds 1-8: 698.961 with every run at random against 699.137 mixed; one thread:
+/// about 699.3 against 699.574). Elsewhere `Nn`.
+fn auto_start(m: &CostMatrix, method: Method, ap: Option<&Ap>) -> Start {
+    if method != Method::Ils || ap.is_none_or(|a| a.tight) {
+        Start::Nn
+    } else if m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES) {
+        Start::Random
+    } else {
+        Start::Mixed
+    }
+}
+
+/// The start of every run; `start` is resolved (`Auto` means `Nn` here).
+fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
     Ok(match start {
         Start::Mixed => {
-            let mut v = starts(m, obj, method, &Options { start: Start::Nn, ..opt.clone() }, 1, ap)?;
+            let mut v = starts(m, obj, &Start::Nn, opt, 1, ap)?;
             let nn = v.pop().expect("one start");
             (0..runs).map(|r| if r % 2 == 0 { nn.clone() } else { sample::random_order(m.n(), opt.seed, r as u64) }).collect()
         }
@@ -535,7 +551,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
     // nearest neighbour instead.
     let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(0.6)) } else { None };
-    let init = starts(m, obj, method, opt, runs, ap.as_ref())?;
+    let start = if opt.start == Start::Auto { auto_start(m, method, ap.as_ref()) } else { opt.start.clone() };
+    let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
     let k = neighbour_k(c.len());
     let nb = match &ap {
         Some(a) => {
@@ -561,7 +578,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         .filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX)
         .map(|a| super::dive::Candidates::new(n, obj, &a.w, &a.sol, &init[0], DIVE_K));
     let dive_stop = opt.stop.share(DIVE_SHARE);
-    let probe = ap.as_ref().is_some_and(|a| !a.tight) && method == Method::Ils && opt.start == Start::Auto;
+    let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },

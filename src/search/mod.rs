@@ -79,7 +79,9 @@ pub enum Start {
     /// For `ils`, by what the assignment bound says: where it is tight (patched tour within
     /// 1% of it) the best of randomised branch-and-bound dives (up to 2,000 points, else
     /// `Nn`); where it is loose `Mixed`, the even runs probing their start and restarting at
-    /// random if ILS cannot improve it, and at every second stall. `Nn` for the other methods.
+    /// random if ILS cannot improve it, and at every second stall; `Random` where it is loose
+    /// and the costs take at most 32 distinct values (up to 2,000 points: plateau instances
+    /// such as 6D time grids, where the NN start leads ILS into a trap). `Nn` for the other methods.
     /// The default.
     Auto,
     /// The better of the best nearest-neighbour path and assignment patching.
