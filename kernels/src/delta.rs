@@ -18,7 +18,13 @@ pub struct Prefix {
     pub bwd: Vec<f64>,
     /// Forward arc costs by position.
     pub arc: Vec<f64>,
+    /// Range updates since the last full recompute (their offsets add rounding).
+    updates: u32,
 }
+
+/// Range updates between full recomputes: bounds the rounding the offsets accumulate (each
+/// adds at most an ulp of the sums: about 1e-13 here, far below any move's threshold).
+const UPDATES_PER_REBUILD: u32 = 256;
 
 impl Prefix {
     /// Recomputes everything for `w`.
@@ -39,6 +45,36 @@ impl Prefix {
         self.bwd.truncate(p + 1);
         self.arc.truncate(p);
         self.extend(c, w, p);
+    }
+    /// Updates after `w[lo..=hi]` changed and nothing else did (`1 <= lo <= hi <= len-2`):
+    /// the arcs and sums in the range from the matrix; the sums after it, whose arcs are the
+    /// same, by the change at its end. A move's repair thus costs its own length in matrix
+    /// reads, not the rest of the walk (ILS on 6D N=3 spent a quarter of its time re-reading
+    /// unchanged arcs).
+    pub fn update_range<C: ArcCost>(&mut self, c: &C, w: &[u32], lo: usize, hi: usize) {
+        if lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() || self.updates >= UPDATES_PER_REBUILD {
+            self.updates = 0;
+            return self.rebuild_from(c, w, lo.saturating_sub(1));
+        }
+        self.updates += 1;
+        let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
+        let (mut f, mut b) = (self.fwd[lo - 1], self.bwd[lo - 1]);
+        for p in lo - 1..=hi {
+            let (x, y) = (w[p] as usize, w[p + 1] as usize);
+            let a = c.c(x, y);
+            f += a;
+            b += c.c(y, x);
+            self.arc[p] = a;
+            self.fwd[p + 1] = f;
+            self.bwd[p + 1] = b;
+        }
+        let (df, db) = (f - old_f, b - old_b);
+        for s in &mut self.fwd[hi + 2..] {
+            *s += df;
+        }
+        for s in &mut self.bwd[hi + 2..] {
+            *s += db;
+        }
     }
     fn extend<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize) {
         let (mut f, mut b) = (self.fwd[p], self.bwd[p]);
@@ -126,7 +162,23 @@ mod tests {
         let (mut part, mut full) = (pre.clone(), Prefix::default());
         part.rebuild_from(&c, &v, 3);
         full.build(&c, &v);
-        assert_eq!((part.fwd, part.bwd, part.arc), (full.fwd, full.bwd, full.arc));
+        assert_eq!((&part.fwd, &part.bwd, &part.arc), (&full.fwd, &full.bwd, &full.arc));
+        // So does a range update, up to rounding, over many changes of random ranges.
+        let mut part = pre.clone();
+        let mut v = w.clone();
+        let mut s = 12345u64;
+        for _ in 0..1000 {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let lo = 1 + (s >> 33) as usize % (n - 1);
+            let hi = lo + (s >> 17) as usize % (n - lo);
+            v[lo..=hi].reverse();
+            part.update_range(&c, &v, lo, hi);
+            full.build(&c, &v);
+            assert_eq!(part.arc, full.arc);
+            for (x, y) in part.fwd.iter().zip(&full.fwd).chain(part.bwd.iter().zip(&full.bwd)) {
+                assert!((x - y).abs() < 1e-9, "{x} vs {y}");
+            }
+        }
         for i in 1..len - 1 {
             for j in i + 1..len - 1 {
                 let mut v = w.clone();

@@ -106,7 +106,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         for p in lo..=hi.min(self.w.len() - 2) {
             self.pos[self.w[p] as usize] = p as u32;
         }
-        self.pre.rebuild_from(self.c, &self.w, lo.saturating_sub(1));
+        self.pre.update_range(self.c, &self.w, lo, hi.min(self.w.len() - 2));
     }
     /// Delta of a move.
     pub fn delta(&self, m: Move) -> f64 {
