@@ -18,11 +18,11 @@ pub struct Prefix {
     pub bwd: Vec<f64>,
     /// Forward arc costs by position.
     pub arc: Vec<f64>,
-    /// Range updates since the last full recompute (their offsets add rounding).
+    /// Range updates since the last recompute (their offsets add rounding).
     updates: u32,
 }
 
-/// Range updates between full recomputes: bounds the rounding the offsets accumulate (each
+/// Range updates between recomputes of the walk's tail, where the offsets accumulate (each
 /// adds at most an ulp of the sums: about 1e-13 here, far below any move's threshold).
 const UPDATES_PER_REBUILD: u32 = 256;
 
@@ -50,7 +50,9 @@ impl Prefix {
     /// the arcs and sums in the range from the matrix; the sums after it, whose arcs are the
     /// same, by the change at its end. A move's repair thus costs its own length in matrix
     /// reads, not the rest of the walk (ILS on 6D N=3 spent a quarter of its time re-reading
-    /// unchanged arcs).
+    /// unchanged arcs). Every `UPDATES_PER_REBUILD`-th call recomputes from the range to the end
+    /// instead (clearing the offsets accumulated there), and a call it cannot serve (a range
+    /// from 0, a walk of another length) recomputes everything.
     pub fn update_range<C: ArcCost>(&mut self, c: &C, w: &[u32], lo: usize, hi: usize) {
         if lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() || self.updates >= UPDATES_PER_REBUILD {
             self.updates = 0;

@@ -8,7 +8,7 @@
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
-use super::local::{descend, MoveSet, Neighbours, Tour};
+use super::local::{descend, local_search, MoveSet, Neighbours, Tour};
 use super::{task_rng, Options};
 use phasetsp_kernels::path_cost::ArcCost;
 use rand::seq::SliceRandom;
@@ -65,39 +65,35 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
             break;
         }
         it += 1;
+        if escape == Escape::Restart && stall >= stall_limit && escapes % 2 == 1 {
+            escapes += 1;
+            stall = 0;
+            t.w[1..=last].shuffle(&mut rng);
+            t.reindex(0, last);
+            t.cost = t.pre.fwd[last + 1];
+            moves += local_search(t, nb, MoveSet::ALL, &stop);
+            cur.clone_from(t);
+            if t.cost < best.cost - t.eps() {
+                best.clone_from(t);
+            }
+            continue;
+        }
         // Kick: shuffle a short run of consecutive points. A segment exchange (double bridge)
         // would be undone at once by the local search, which contains that very move.
         // After a long stall the run is longer (up to three times), and the result is kept.
         let reach = if stall >= stall_limit { 3 * seg.max(3) } else { seg.max(3) };
         let len = rng.gen_range(3..=reach).min(last);
         let i = rng.gen_range(1..=last + 1 - len);
-        let before: f64 = (i - 1..i + len).map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize)).sum();
+        let before: f64 = t.pre.arc[i - 1..i + len].iter().sum();
         t.w[i..i + len].shuffle(&mut rng);
-        let after: f64 = (i - 1..i + len).map(|p| t.c.c(t.w[p] as usize, t.w[p + 1] as usize)).sum();
-        t.cost += after - before;
         t.reindex(i, i + len - 1);
+        t.cost += t.pre.arc[i - 1..i + len].iter().sum::<f64>() - before;
         for p in i - 1..=i + len {
             let x = t.w[p];
             if !queued[x as usize] {
                 queued[x as usize] = true;
                 queue.push_back(x);
             }
-        }
-        if escape == Escape::Restart && stall >= stall_limit && escapes % 2 == 1 {
-            escapes += 1;
-            t.w[1..=last].shuffle(&mut rng);
-            t.reindex(0, last);
-            t.cost = t.pre.fwd[last + 1];
-            queue.clear();
-            queue.extend(&t.w[..=last]);
-            queued.fill(true);
-            moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
-            cur.clone_from(t);
-            if t.cost < best.cost - t.eps() {
-                best.clone_from(t);
-            }
-            stall = 0;
-            continue;
         }
         moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
         stall += 1;

@@ -103,10 +103,11 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     }
     /// Refreshes positions of `w[lo..=hi]` and the prefix sums (from `lo` on: nothing before it changed).
     pub fn reindex(&mut self, lo: usize, hi: usize) {
-        for p in lo..=hi.min(self.w.len() - 2) {
+        let hi = hi.min(self.w.len() - 2);
+        for p in lo..=hi {
             self.pos[self.w[p] as usize] = p as u32;
         }
-        self.pre.update_range(self.c, &self.w, lo, hi.min(self.w.len() - 2));
+        self.pre.update_range(self.c, &self.w, lo, hi);
     }
     /// Delta of a move.
     pub fn delta(&self, m: Move) -> f64 {
