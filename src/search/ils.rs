@@ -1,15 +1,18 @@
-//! Iterated local search: kick a local optimum by shuffling a short run of consecutive points,
-//! repair it with the full local search started only from the touched nodes, and keep the result when it is no
-//! worse (equal-cost moves let the walk drift across the large plateaus of tied costs); after a
-//! long stall without a new best, the kicked tour is kept even if worse ([`Escape::Kick`]), or,
-//! for runs whose start may hold them, every second stall restarts from a random order
-//! ([`Escape::Restart`]).
+//! Iterated local search: kick a local optimum, repair it with the full local search started
+//! only from the touched nodes, and keep the result when it is no worse (equal-cost moves let
+//! the walk drift across the large plateaus of tied costs). Half the kicks shuffle a short run
+//! of consecutive points; the other half exchange two blocks of the walk cut only at *bad*
+//! arcs (arcs whose head is not among the tail's `GOOD_ARCS` best candidates), which moves
+//! whole stretches of good arcs at once and keeps them intact. After a long stall without a
+//! new best, the kicked tour is kept even if worse ([`Escape::Kick`]), or, for runs whose start
+//! may hold them, every second stall restarts from a random order ([`Escape::Restart`]).
 //!
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
 use super::local::{descend, local_search, MoveSet, Neighbours, Tour};
 use super::{task_rng, Options};
+use phasetsp_kernels::delta;
 use phasetsp_kernels::path_cost::ArcCost;
 use rand::seq::SliceRandom;
 use rand::Rng;
@@ -19,6 +22,16 @@ use std::collections::VecDeque;
 const SALT: u64 = 0x11_5EED;
 /// Longest run of points a kick shuffles.
 pub const KICK_SEGMENT: usize = 20;
+/// One kick in this many (outside stalls) is a block exchange at bad arcs. On 6D N=3 time at
+/// 1 s (2 threads, seeds 1-32) it lowers the mean best from 699.16 to 698.83; at 10 s
+/// (seeds 1-6) both give 698.31-698.32.
+pub const BLOCK_KICK_EVERY: u32 = 2;
+/// Runs between bad arcs in each of the two exchanged blocks, at most (chosen uniformly).
+pub const BLOCK_RUNS: usize = 8;
+/// An arc `a -> b` is bad when `b` is not among the first this many of `a`'s out-candidates.
+/// On 6D N=3 time those are the arcs of 1.30 and more, the joins between the stretches of
+/// 0.79 and 1.0 (3 and 8 candidates: 698.91 and 698.96 at 1 s, seeds 1-16, against 698.88).
+pub const GOOD_ARCS: usize = 5;
 /// Kicks without a new best, per node, after which a worse tour is accepted.
 pub const STALL_PER_NODE: u64 = 20;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
@@ -54,6 +67,7 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
     let mut best = t.clone();
     let mut queue = VecDeque::new();
     let mut queued = vec![false; n];
+    let mut touched = Vec::with_capacity(3 * KICK_SEGMENT + 2);
     let seg = KICK_SEGMENT.min(last);
     let mut moves = 0;
     let mut it = 0;
@@ -78,18 +92,11 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
             }
             continue;
         }
-        // Kick: shuffle a short run of consecutive points. A segment exchange (double bridge)
-        // would be undone at once by the local search, which contains that very move.
-        // After a long stall the run is longer (up to three times), and the result is kept.
-        let reach = if stall >= stall_limit { 3 * seg.max(3) } else { seg.max(3) };
-        let len = rng.gen_range(3..=reach).min(last);
-        let i = rng.gen_range(1..=last + 1 - len);
-        let before: f64 = t.pre.arc[i - 1..i + len].iter().sum();
-        t.w[i..i + len].shuffle(&mut rng);
-        t.reindex(i, i + len - 1);
-        t.cost += t.pre.arc[i - 1..i + len].iter().sum::<f64>() - before;
-        for p in i - 1..=i + len {
-            let x = t.w[p];
+        touched.clear();
+        if stall >= stall_limit || rng.gen_range(0..BLOCK_KICK_EVERY) != 0 || !exchange_blocks(t, nb, &mut rng, &mut touched) {
+            shuffle_run(t, seg, stall >= stall_limit, &mut rng, &mut touched);
+        }
+        for &x in &touched {
             if !queued[x as usize] {
                 queued[x as usize] = true;
                 queue.push_back(x);
@@ -114,6 +121,54 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
     }
     t.clone_from(&best);
     (moves + it, stop.done())
+}
+
+/// Kick: shuffles a run of 3 to `seg` consecutive points (three times as long after a stall);
+/// pushes the run and its two neighbours onto `touched`. A segment exchange anywhere (double
+/// bridge) would be undone at once by the local search, which contains that very move.
+fn shuffle_run<C: ArcCost>(t: &mut Tour<'_, C>, seg: usize, stalled: bool, rng: &mut impl Rng, touched: &mut Vec<u32>) {
+    let last = t.w.len() - 2;
+    let reach = if stalled { 3 * seg.max(3) } else { seg.max(3) };
+    let len = rng.gen_range(3..=reach).min(last);
+    let i = rng.gen_range(1..=last + 1 - len);
+    let before: f64 = t.pre.arc[i - 1..i + len].iter().sum();
+    t.w[i..i + len].shuffle(rng);
+    t.reindex(i, i + len - 1);
+    t.cost += t.pre.arc[i - 1..i + len].iter().sum::<f64>() - before;
+    touched.extend_from_slice(&t.w[i - 1..=i + len]);
+}
+
+/// Whether the arc leaving position `p` is bad (see `GOOD_ARCS`).
+fn is_bad<C: ArcCost>(t: &Tour<'_, C>, nb: &Neighbours, p: usize) -> bool {
+    let cand = &nb.out[t.w[p] as usize];
+    !cand[..GOOD_ARCS.min(cand.len())].contains(&t.w[p + 1])
+}
+
+/// Kick: from a random position, takes the next bad arcs, enough for two blocks of 1 to
+/// `BLOCK_RUNS` runs each, and exchanges the blocks (`A B C D -> A C B D`, orientation kept):
+/// every arc inside a block stays. Pushes the six cut ends onto `touched`; false (nothing
+/// changed) when the walk has too few bad arcs after the position.
+fn exchange_blocks<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, rng: &mut impl Rng, touched: &mut Vec<u32>) -> bool {
+    let last = t.w.len() - 2;
+    let want = 1 + rng.gen_range(1..=BLOCK_RUNS) + rng.gen_range(1..=BLOCK_RUNS);
+    let mut cuts = Vec::with_capacity(want);
+    let mut p = rng.gen_range(0..last);
+    while p < last && cuts.len() < want {
+        if is_bad(t, nb, p) {
+            cuts.push(p);
+        }
+        p += 1;
+    }
+    if cuts.len() < want {
+        return false;
+    }
+    let (i, j, k) = (cuts[0], cuts[rng.gen_range(1..want - 1)], cuts[want - 1]);
+    let d = delta::swap_segments(t.c, &t.w, &t.pre, i, j, k);
+    touched.extend([i, i + 1, j, j + 1, k, k + 1].map(|q| t.w[q]));
+    t.w[i + 1..=k].rotate_left(j - i);
+    t.reindex(i + 1, k);
+    t.cost += d;
+    true
 }
 
 #[cfg(test)]
@@ -148,5 +203,38 @@ mod tests {
             };
             assert_eq!(go(), go(), "{escape:?}");
         }
+    }
+
+    /// A block exchange cuts only bad arcs, keeps every other arc of the walk, and changes the
+    /// cost by what it says.
+    #[test]
+    fn block_exchange_cuts_only_bad_arcs() {
+        let n = 60;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..50) as f64 }).collect();
+        let c = Dense { c: &m, n };
+        let nb = Neighbours::new(&c, 8);
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut done = 0;
+        for _ in 0..200 {
+            order.shuffle(&mut rng);
+            let mut t = Tour::new(&c, &order, 1e-9);
+            let arcs = |t: &Tour<'_, Dense<'_>>| -> Vec<(u32, u32)> { t.w.windows(2).map(|a| (a[0], a[1])).collect() };
+            let (old, old_w) = (arcs(&t), t.w.clone());
+            let mut touched = Vec::new();
+            if !exchange_blocks(&mut t, &nb, &mut rng, &mut touched) {
+                assert_eq!(t.w, old_w);
+                continue;
+            }
+            done += 1;
+            assert!((walk_cost(&c, &t.w) - t.cost).abs() < 1e-9);
+            let new = arcs(&t);
+            let removed: Vec<_> = old.iter().filter(|a| !new.contains(a)).collect();
+            assert!(!removed.is_empty() && removed.len() <= 3);
+            let bad = |&&(a, b): &&(u32, u32)| !nb.out[a as usize][..GOOD_ARCS].contains(&b);
+            assert!(removed.iter().all(bad), "cut a good arc");
+            assert_eq!(touched.len(), 6);
+        }
+        assert!(done > 50, "only {done} exchanges");
     }
 }
