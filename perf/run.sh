@@ -20,6 +20,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -x perf/peers/.venv/bin/python ] || perf/peers/install.sh
+# The commit as built: taken before the build, so edits made during a long run do not show.
+commit="$(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
 cargo build --release -q
 B=target/release/phasetsp
 PY=perf/peers/.venv/bin/python
@@ -55,7 +57,7 @@ done
   echo "# Recorded run $(basename "$out")"
   echo
   echo "- command: \`perf/run.sh --budgets $budgets --seeds $seeds --instances $instances --peers $peers\`"
-  echo "- commit: $(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
+  echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
   echo "- peers: $($PY -m pip freeze 2>/dev/null | grep -Ei '^(elkai|fast.tsp|ortools)=' | tr '\n' ' ')"
   echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
