@@ -34,10 +34,15 @@ pub const BLOCK_RUNS: usize = 8;
 pub const GOOD_ARCS: usize = 5;
 /// Kicks without a new best, per node, after which a worse tour is accepted.
 pub const STALL_PER_NODE: u64 = 20;
+/// The same on plateau instances (few distinct costs), where the walk keeps drifting across
+/// tours of equal cost while it finds no new best, so a stall says less. 6D N=3 time at 10 s,
+/// 2 threads, seeds 1-12: 698.165 against 698.323 with 20 (80: 698.209 on seeds 1-6); at 1 s
+/// no change. Not everywhere: with 40, ftv70 missed its optimum at 1 s on one thread (1954).
+pub const PLATEAU_STALL_PER_NODE: u64 = 40;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
-/// What a run does after `STALL_PER_NODE` x n kicks without a new best.
+/// What a run does after `stall_per_node` x n kicks without a new best.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Escape {
     /// Keep one longer kick even if worse: a step out of the basin.
@@ -51,9 +56,17 @@ pub enum Escape {
     Restart,
 }
 
-/// Improves `t` in place; returns (kicks plus local-search moves applied, stopped by the clock
-/// or an interrupt rather than by the kick count).
-pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, run: u64, escape: Escape) -> (u64, bool) {
+/// Improves `t` in place, escaping after `stall_per_node` x n kicks without a new best;
+/// returns (kicks plus local-search moves applied, stopped by the clock or an interrupt
+/// rather than by the kick count).
+pub fn iterate<C: ArcCost>(
+    t: &mut Tour<'_, C>,
+    nb: &Neighbours,
+    opt: &Options,
+    run: u64,
+    escape: Escape,
+    stall_per_node: u64,
+) -> (u64, bool) {
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
@@ -73,7 +86,7 @@ pub fn iterate<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, opt: &Options, 
     let mut it = 0;
     let mut stall = 0u64;
     let mut escapes = 0u64;
-    let stall_limit = STALL_PER_NODE * n as u64;
+    let stall_limit = stall_per_node * n as u64;
     while it < max_iter {
         if stop.done() {
             break;
@@ -193,7 +206,7 @@ mod tests {
             let go = || {
                 let mut t = Tour::new(&c, &order, 1e-9);
                 let start = t.cost;
-                iterate(&mut t, &nb, &opt, 3, escape);
+                iterate(&mut t, &nb, &opt, 3, escape, STALL_PER_NODE);
                 assert!(t.cost <= start + 1e-9, "{escape:?}");
                 assert!((walk_cost(&c, &t.w) - t.cost).abs() < 1e-9, "{escape:?}");
                 let mut seen = t.order();

@@ -499,15 +499,21 @@ pub const PLATEAU_VALUES: usize = 32;
 /// 2950.25 at 10 s from random starts against 2946.98 with the NN start in the mix).
 pub const PLATEAU_MAX: usize = 2000;
 
+/// Plateau instances for ILS: the assignment bound is loose, and the costs take at most
+/// `PLATEAU_VALUES` distinct values on at most `PLATEAU_MAX` points (6D time grids).
+fn is_plateau(m: &CostMatrix, ap: Option<&Ap>) -> bool {
+    ap.is_some_and(|a| !a.tight) && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
+}
+
 /// What `Start::Auto` means for ILS: where the assignment bound is loose, even runs start from
 /// the better of NN and patching (and probe it: see `PROBE_PER_NODE`), odd runs at random;
 /// on plateau instances every run at random. There the NN start leads ILS into a trap (6D N=3
 /// time, 1 s, seeds 1-8: 698.961 with every run at random against 699.137 mixed; one thread:
 /// about 699.3 against 699.574). Elsewhere `Nn`.
-fn auto_start(m: &CostMatrix, method: Method, ap: Option<&Ap>) -> Start {
+fn auto_start(method: Method, ap: Option<&Ap>, plateau: bool) -> Start {
     if method != Method::Ils || ap.is_none_or(|a| a.tight) {
         Start::Nn
-    } else if m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES) {
+    } else if plateau {
         Start::Random
     } else {
         Start::Mixed
@@ -552,7 +558,9 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
     // nearest neighbour instead.
     let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(0.6)) } else { None };
-    let start = if opt.start == Start::Auto { auto_start(m, method, ap.as_ref()) } else { opt.start.clone() };
+    let plateau = method == Method::Ils && is_plateau(m, ap.as_ref());
+    let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau) } else { opt.start.clone() };
+    let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
     let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
     let k = neighbour_k(c.len());
     let nb = match &ap {
@@ -621,6 +629,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                     &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), ..opt.clone() },
                     r as u64,
                     ils::Escape::Kick,
+                    stall_per_node,
                 );
                 evals += e;
                 stopped = s;
@@ -635,7 +644,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 // A run from the NN/patching start on a loose-bound instance restarts at random
                 // when it stalls: the start's basin can hold it for good (6D N=3 time).
                 let escape = if probe && r % 2 == 0 { ils::Escape::Restart } else { ils::Escape::Kick };
-                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape);
+                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape, stall_per_node);
                 evals += e;
                 stopped = s;
             }
