@@ -142,7 +142,8 @@ struct SearchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Independent runs (nn searches; local-search restarts).
+    /// Independent runs (nn searches; local-search restarts, default one per thread: more runs
+    /// than threads share a time limit in waves, each wave an equal part of the time left).
     #[arg(long)]
     runs: Option<usize>,
     /// Random paths drawn by `sample`.

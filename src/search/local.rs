@@ -14,6 +14,7 @@ use phasetsp_kernels::delta::{self, Prefix};
 use phasetsp_kernels::path_cost::{walk_cost, ArcCost, Dense, WithDummy};
 use rayon::prelude::*;
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// A move found by an evaluation.
@@ -586,7 +587,6 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         .as_ref()
         .filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX)
         .map(|a| super::dive::Candidates::new(n, obj, &a.w, &a.sol, &init[0], DIVE_K));
-    let dive_stop = opt.stop.share(DIVE_SHARE);
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
@@ -603,10 +603,19 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         }
     };
     let pb = super::stop::progress(opt.progress && method == Method::Ils, runs as u64, "ils runs");
+    // Runs beyond the thread count wait for a free thread. Under a deadline each wave of runs
+    // gets an equal share of the time left when it starts; without that, the later waves
+    // would start at the deadline and return their start's local optimum.
+    let threads = rayon::current_num_threads().max(1);
+    let waves = runs.div_ceil(threads);
+    let started = AtomicUsize::new(0);
     let results: Vec<(f64, Vec<u32>, u64, bool)> = init
         .into_par_iter()
         .enumerate()
         .map(|(r, order)| {
+            let wave = (started.fetch_add(1, Ordering::Relaxed) / threads).min(waves - 1);
+            let opt = &Options { stop: opt.stop.share(1.0 / (waves - wave) as f64), ..opt.clone() };
+            let dive_stop = opt.stop.share(DIVE_SHARE);
             let order = match &dive {
                 Some(cand) => {
                     let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true };
