@@ -23,7 +23,7 @@ const SALT: u64 = 0x11_5EED;
 /// Longest run of points a kick shuffles.
 pub const KICK_SEGMENT: usize = 20;
 /// One kick in this many (outside stalls) is a block exchange at bad arcs. On 6D N=3 time at
-/// 1 s (2 threads, seeds 1-32) it lowers the mean best from 699.16 to 698.83; at 10 s
+/// 1 s (2 threads, seeds 1-32) it lowers the mean best from 699.14 to 698.83 (two kicks in three: 698.85); at 10 s
 /// (seeds 1-6) both give 698.31-698.32.
 pub const BLOCK_KICK_EVERY: u32 = 2;
 /// Runs between bad arcs in each of the two exchanged blocks, at most (chosen uniformly).
@@ -36,8 +36,9 @@ pub const GOOD_ARCS: usize = 5;
 pub const STALL_PER_NODE: u64 = 20;
 /// The same on plateau instances (few distinct costs), where the walk keeps drifting across
 /// tours of equal cost while it finds no new best, so a stall says less. 6D N=3 time at 10 s,
-/// 2 threads, seeds 1-12: 698.165 against 698.323 with 20 (80: 698.209 on seeds 1-6); at 1 s
-/// no change. Not everywhere: with 40, ftv70 missed its optimum at 1 s on one thread (1954).
+/// 2 threads, seeds 1-12: 698.165 against 698.323 with 20 (30: 698.218, 60: 698.198; 80:
+/// 698.209 on seeds 1-6); at 1 s no change. Not everywhere: with 40, ftv70 missed its
+/// optimum at 1 s on one thread (1954).
 pub const PLATEAU_STALL_PER_NODE: u64 = 40;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
