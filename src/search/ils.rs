@@ -10,7 +10,7 @@
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
-use super::local::{descend, local_search, MoveSet, Neighbours, Tour};
+use super::local::{descend, enqueue, local_search, MoveSet, Neighbours, Tour};
 use super::{task_rng, Options};
 use phasetsp_kernels::delta;
 use phasetsp_kernels::path_cost::ArcCost;
@@ -23,8 +23,8 @@ const SALT: u64 = 0x11_5EED;
 /// Longest run of points a kick shuffles.
 pub const KICK_SEGMENT: usize = 20;
 /// One kick in this many (outside stalls) is a block exchange at bad arcs. On 6D N=3 time at
-/// 1 s (2 threads, seeds 1-32) it lowers the mean best from 699.14 to 698.83 (two kicks in three: 698.85); at 10 s
-/// (seeds 1-6) both give 698.31-698.32.
+/// 1 s (2 threads, seeds 1-32) it lowers the mean best from 699.14 to 698.83 (two kicks in
+/// three: 698.85); at 10 s (seeds 1-6) both give 698.31-698.32.
 pub const BLOCK_KICK_EVERY: u32 = 2;
 /// Runs between bad arcs in each of the two exchanged blocks, at most (chosen uniformly).
 pub const BLOCK_RUNS: usize = 8;
@@ -110,12 +110,7 @@ pub fn iterate<C: ArcCost>(
         if stall >= stall_limit || rng.gen_range(0..BLOCK_KICK_EVERY) != 0 || !exchange_blocks(t, nb, &mut rng, &mut touched) {
             shuffle_run(t, seg, stall >= stall_limit, &mut rng, &mut touched);
         }
-        for &x in &touched {
-            if !queued[x as usize] {
-                queued[x as usize] = true;
-                queue.push_back(x);
-            }
-        }
+        enqueue(&mut queue, &mut queued, &touched);
         moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
         stall += 1;
         if t.cost <= cur.cost + t.eps() || stall > stall_limit {
@@ -165,15 +160,17 @@ fn is_bad<C: ArcCost>(t: &Tour<'_, C>, nb: &Neighbours, p: usize) -> bool {
 fn exchange_blocks<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, rng: &mut impl Rng, touched: &mut Vec<u32>) -> bool {
     let last = t.w.len() - 2;
     let want = 1 + rng.gen_range(1..=BLOCK_RUNS) + rng.gen_range(1..=BLOCK_RUNS);
-    let mut cuts = Vec::with_capacity(want);
-    let mut p = rng.gen_range(0..last);
-    while p < last && cuts.len() < want {
+    // On the stack: this runs on every second kick.
+    let mut cuts = [0usize; 1 + 2 * BLOCK_RUNS];
+    let (mut found, mut p) = (0, rng.gen_range(0..last));
+    while p < last && found < want {
         if is_bad(t, nb, p) {
-            cuts.push(p);
+            cuts[found] = p;
+            found += 1;
         }
         p += 1;
     }
-    if cuts.len() < want {
+    if found < want {
         return false;
     }
     let (i, j, k) = (cuts[0], cuts[rng.gen_range(1..want - 1)], cuts[want - 1]);
@@ -191,14 +188,18 @@ mod tests {
     use phasetsp_kernels::path_cost::{walk_cost, Dense};
     use rand::SeedableRng;
 
+    /// An `n x n` matrix of random integer costs 1-49, zero diagonal.
+    fn random_matrix(n: usize, rng: &mut impl Rng) -> Vec<f64> {
+        (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..50) as f64 }).collect()
+    }
+
     /// Both escapes return a valid tour, no worse than the start, whose cost is what the tour
     /// says; with a kick count the result depends only on the seed. 40 points and 6 stall
     /// periods of kicks: the restart escape runs several times.
     #[test]
     fn escapes_keep_a_valid_tour_no_worse_than_the_start() {
         let n = 40;
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
-        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..50) as f64 }).collect();
+        let m = random_matrix(n, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7));
         let c = Dense { c: &m, n };
         let nb = Neighbours::new(&c, 6);
         let order: Vec<u32> = (0..n as u32).collect();
@@ -225,7 +226,7 @@ mod tests {
     fn block_exchange_cuts_only_bad_arcs() {
         let n = 60;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
-        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..50) as f64 }).collect();
+        let m = random_matrix(n, &mut rng);
         let c = Dense { c: &m, n };
         let nb = Neighbours::new(&c, 8);
         let mut order: Vec<u32> = (0..n as u32).collect();

@@ -346,6 +346,16 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
     best
 }
 
+/// Queues the nodes of `xs` not queued yet (don't-look bits off).
+pub fn enqueue(queue: &mut VecDeque<u32>, queued: &mut [bool], xs: &[u32]) {
+    for &x in xs {
+        if !queued[x as usize] {
+            queued[x as usize] = true;
+            queue.push_back(x);
+        }
+    }
+}
+
 /// Local search from the nodes in `queue` (don't-look bits: a node is re-examined only after
 /// a move touched it). Returns the number of improving moves applied.
 pub fn descend<C: ArcCost>(
@@ -392,12 +402,7 @@ pub fn descend<C: ArcCost>(
             touched.clear();
             t.apply(m, g, &mut touched);
             touched.push(a);
-            for &x in &touched {
-                if !queued[x as usize] {
-                    queued[x as usize] = true;
-                    queue.push_back(x);
-                }
-            }
+            enqueue(queue, queued, &touched);
             applied += 1;
         }
     }
