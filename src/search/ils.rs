@@ -99,7 +99,7 @@ pub fn iterate<C: ArcCost>(
             t.w[1..=last].shuffle(&mut rng);
             t.reindex(0, last);
             t.cost = t.pre.fwd[last + 1];
-            moves += local_search(t, nb, MoveSet::ALL, &stop);
+            moves += local_search(t, nb, MoveSet::ILS, &stop);
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
@@ -111,7 +111,7 @@ pub fn iterate<C: ArcCost>(
             shuffle_run(t, seg, stall >= stall_limit, &mut rng, &mut touched);
         }
         enqueue(&mut queue, &mut queued, &touched);
-        moves += descend(t, nb, MoveSet::ALL, &mut queue, &mut queued, None);
+        moves += descend(t, nb, MoveSet::ILS, &mut queue, &mut queued, None);
         stall += 1;
         if t.cost <= cur.cost + t.eps() || stall > stall_limit {
             // After a long stall the kicked tour is accepted anyway: a step out of the basin.
@@ -176,8 +176,7 @@ fn exchange_blocks<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, rng: &mut i
     let (i, j, k) = (cuts[0], cuts[rng.gen_range(1..want - 1)], cuts[want - 1]);
     let d = delta::swap_segments(t.c, &t.w, &t.pre, i, j, k);
     touched.extend([i, i + 1, j, j + 1, k, k + 1].map(|q| t.w[q]));
-    t.w[i + 1..=k].rotate_left(j - i);
-    t.reindex(i + 1, k);
+    t.exchange_blocks(i, j, k);
     t.cost += d;
     true
 }

@@ -110,6 +110,12 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         }
         self.pre.update_range(self.c, &self.w, lo, hi);
     }
+    /// Exchanges the blocks `w[i+1..=j]` and `w[j+1..=k]` (`A B C D -> A C B D`), refreshing
+    /// positions and prefix sums; the cost is the caller's (it knows the delta).
+    pub fn exchange_blocks(&mut self, i: usize, j: usize, k: usize) {
+        self.w[i + 1..=k].rotate_left(j - i);
+        self.reindex(i + 1, k);
+    }
     /// Delta of a move.
     pub fn delta(&self, m: Move) -> f64 {
         match m {
@@ -121,27 +127,24 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     }
     /// Applies a move whose delta is `d`; pushes the nodes it touched onto `touched`.
     pub fn apply(&mut self, m: Move, d: f64, touched: &mut Vec<u32>) {
-        let ends = |w: &[u32], ps: &[usize]| ps.iter().map(|&p| w[p]).collect::<Vec<_>>();
-        let before = match m {
-            Move::Reverse { i, j } => ends(&self.w, &[i - 1, i, j, j + 1]),
-            Move::Segment { i, j, k, .. } => ends(&self.w, &[i - 1, i, j, j + 1, k, k + 1]),
-            Move::Swap { i, j, k } => ends(&self.w, &[i, i + 1, j, j + 1, k, k + 1]),
-            Move::Exchange { p, q } => ends(&self.w, &[p - 1, p, p + 1, q - 1, q, q + 1]),
-        };
+        // The cut ends, read before the move changes the walk.
+        let ends = |w: &[u32], ps: &[usize], touched: &mut Vec<u32>| touched.extend(ps.iter().map(|&p| w[p]));
+        match m {
+            Move::Reverse { i, j } => ends(&self.w, &[i - 1, i, j, j + 1], touched),
+            Move::Segment { i, j, k, .. } => ends(&self.w, &[i - 1, i, j, j + 1, k, k + 1], touched),
+            Move::Swap { i, j, k } => ends(&self.w, &[i, i + 1, j, j + 1, k, k + 1], touched),
+            Move::Exchange { p, q } => ends(&self.w, &[p - 1, p, p + 1, q - 1, q, q + 1], touched),
+        }
         match m {
             Move::Reverse { i, j } => two_opt::apply(self, i, j),
             Move::Segment { i, j, k, rev } => or_opt::apply(self, i, j, k, rev),
-            Move::Swap { i, j, k } => {
-                self.w[i + 1..=k].rotate_left(j - i);
-                self.reindex(i + 1, k);
-            }
+            Move::Swap { i, j, k } => self.exchange_blocks(i, j, k),
             Move::Exchange { p, q } => {
                 self.w.swap(p, q);
                 self.reindex(p, q);
             }
         }
         self.cost += d;
-        touched.extend(before);
         debug_assert!(
             (walk_cost(self.c, &self.w) - self.cost).abs() <= 1e-6 * self.cost.abs().max(1.0),
             "applied delta disagrees with recompute"
@@ -249,6 +252,12 @@ pub struct MoveSet {
 impl MoveSet {
     /// Every move.
     pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true };
+    /// ILS's moves: all but Or-opt, whose unreversed insertions are segment exchanges (found
+    /// from the exchange's cuts) and whose reversed ones are rare gains. It took 43% of the
+    /// evaluation time: without it ILS makes 1.7x the kicks per second, and on 6D N=3 time
+    /// (2 threads, seeds 1-48) reaches 698.67 at 1 s against 698.83 (seeds 1-12 at 10 s:
+    /// 698.103 against 698.165); TSPLIB instances and 6D energy stay optimal at 1 s.
+    pub const ILS: MoveSet = MoveSet { two_opt: true, or_opt: false, swap: true };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -272,9 +281,11 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     let pos = |v: u32| t.pos[v as usize] as usize;
     // a = w_i: new arcs a -> w_{j+1} (out-list of a) and w_k -> w_{i+1} (in-list of w_{i+1}).
     let i = p;
-    // With `nb.prune` each case keeps only first arcs that gain (c(new) < c(removed)): an
-    // improving exchange has a positive gain at one of its three cuts, and the case starting
-    // there finds it.
+    // With `nb.prune` each case keeps only first arcs that gain (c(new) < c(removed)) and
+    // second arcs that keep the partial gain positive (Lin-Kernighan's rule). The three cases
+    // visit the cuts' gains in the same cyclic order, each starting at another cut, and a
+    // cyclic sequence with a positive sum has a rotation whose partial sums are all positive:
+    // one of the cases finds every improving exchange.
     let cost = |x: u32, y: u32| t.c.c(x as usize, y as usize);
     if i < last {
         let b = t.w[i + 1];
@@ -284,8 +295,13 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
             if pe < i + 2 || (nb.prune && cost(a, e) >= cut) {
                 continue;
             }
+            let g1 = cut - cost(a, e);
             for &f in &nb.ins[b as usize] {
-                try_move(i, pe - 1, pos(f));
+                let pf = pos(f);
+                if nb.prune && g1 + t.pre.arc[pf] - cost(f, b) <= 0.0 {
+                    continue;
+                }
+                try_move(i, pe - 1, pf);
             }
         }
     }
@@ -299,8 +315,13 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
             if pg < j + 2 || (nb.prune && cost(a, g) >= cut) {
                 continue;
             }
+            let g1 = cut - cost(a, g);
             for &x in &nb.ins[e as usize] {
-                try_move(pos(x), j, pg - 1);
+                let px = pos(x);
+                if nb.prune && g1 + t.pre.arc[px] - cost(x, e) <= 0.0 {
+                    continue;
+                }
+                try_move(px, j, pg - 1);
             }
         }
     }
@@ -314,8 +335,13 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
             if pb == 0 || pb > k || (nb.prune && cost(a, b) >= cut) {
                 continue;
             }
+            let g1 = cut - cost(a, b);
             for &d in &nb.ins[g as usize] {
-                try_move(pb - 1, pos(d), k);
+                let pd = pos(d);
+                if nb.prune && g1 + t.pre.arc[pd] - cost(d, g) <= 0.0 {
+                    continue;
+                }
+                try_move(pb - 1, pd, k);
             }
         }
     }
@@ -597,7 +623,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
         Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false },
-        _ => MoveSet::ALL,
+        _ => MoveSet::ILS,
     };
     // The walk of an order: the dummy (node n) first for open paths; the tour as given otherwise.
     let walk = |order: Vec<u32>| -> Vec<u32> {
@@ -682,4 +708,41 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64);
     res.interrupted = opt.stop.interrupted();
     Ok(res)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use phasetsp_kernels::path_cost::Dense;
+    use rand::seq::SliceRandom;
+    use rand::{Rng, SeedableRng};
+
+    /// With complete candidate lists, the gain-pruned segment exchange leaves no improving
+    /// exchange anywhere: the pruning loses no move (one of its three cases finds each one).
+    /// Integer costs 1-9 make ties, where a partial gain of exactly 0 is pruned.
+    #[test]
+    fn pruned_exchanges_miss_no_improving_exchange() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let n = 24;
+        for _ in 0..20 {
+            let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..10) as f64 }).collect();
+            let c = Dense { c: &m, n };
+            let nb = Neighbours { prune: true, ..Neighbours::new(&c, n - 1) };
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            order.shuffle(&mut rng);
+            let mut t = Tour::new(&c, &order, 1e-9);
+            // Don't-look bits can leave a move that a later move made improving at a node not
+            // re-examined, so search again from every node until a pass finds nothing.
+            while local_search(&mut t, &nb, MoveSet { two_opt: false, or_opt: false, swap: true }, &Stop::new()) > 0 {}
+            let last = t.w.len() - 2;
+            for i in 0..last {
+                for j in i + 1..last {
+                    for k in j + 1..=last {
+                        let d = t.delta(Move::Swap { i, j, k });
+                        assert!(d >= -1e-9, "improving exchange ({i}, {j}, {k}) left: {d}");
+                    }
+                }
+            }
+        }
+    }
 }
