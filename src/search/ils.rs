@@ -57,9 +57,9 @@ pub enum Escape {
     Restart,
 }
 
-/// Improves `t` in place, escaping after `stall_per_node` x n kicks without a new best;
-/// returns (kicks plus local-search moves applied, stopped by the clock or an interrupt
-/// rather than by the kick count).
+/// Improves `t` in place with local search by `moves` after every kick, escaping after
+/// `stall_per_node` x n kicks without a new best; returns (kicks plus local-search moves
+/// applied, stopped by the clock or an interrupt rather than by the kick count).
 pub fn iterate<C: ArcCost>(
     t: &mut Tour<'_, C>,
     nb: &Neighbours,
@@ -67,6 +67,7 @@ pub fn iterate<C: ArcCost>(
     run: u64,
     escape: Escape,
     stall_per_node: u64,
+    moves: MoveSet,
 ) -> (u64, bool) {
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
@@ -83,7 +84,7 @@ pub fn iterate<C: ArcCost>(
     let mut queued = vec![false; n];
     let mut touched = Vec::with_capacity(3 * KICK_SEGMENT + 2);
     let seg = KICK_SEGMENT.min(last);
-    let mut moves = 0;
+    let mut applied = 0;
     let mut it = 0;
     let mut stall = 0u64;
     let mut escapes = 0u64;
@@ -99,7 +100,7 @@ pub fn iterate<C: ArcCost>(
             t.w[1..=last].shuffle(&mut rng);
             t.reindex(0, last);
             t.cost = t.pre.fwd[last + 1];
-            moves += local_search(t, nb, MoveSet::ILS, &stop);
+            applied += local_search(t, nb, moves, &stop);
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
@@ -111,7 +112,7 @@ pub fn iterate<C: ArcCost>(
             shuffle_run(t, seg, stall >= stall_limit, &mut rng, &mut touched);
         }
         enqueue(&mut queue, &mut queued, &touched);
-        moves += descend(t, nb, MoveSet::ILS, &mut queue, &mut queued, None);
+        applied += descend(t, nb, moves, &mut queue, &mut queued, None);
         stall += 1;
         if t.cost <= cur.cost + t.eps() || stall > stall_limit {
             // After a long stall the kicked tour is accepted anyway: a step out of the basin.
@@ -129,7 +130,7 @@ pub fn iterate<C: ArcCost>(
         }
     }
     t.clone_from(&best);
-    (moves + it, stop.done())
+    (applied + it, stop.done())
 }
 
 /// Kick: shuffles a run of 3 to `seg` consecutive points (three times as long after a stall);
@@ -207,7 +208,7 @@ mod tests {
             let go = || {
                 let mut t = Tour::new(&c, &order, 1e-9);
                 let start = t.cost;
-                iterate(&mut t, &nb, &opt, 3, escape, STALL_PER_NODE);
+                iterate(&mut t, &nb, &opt, 3, escape, STALL_PER_NODE, MoveSet::ALL);
                 assert!(t.cost <= start + 1e-9, "{escape:?}");
                 assert!((walk_cost(&c, &t.w) - t.cost).abs() < 1e-9, "{escape:?}");
                 let mut seen = t.order();

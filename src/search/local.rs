@@ -252,12 +252,14 @@ pub struct MoveSet {
 impl MoveSet {
     /// Every move.
     pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true };
-    /// ILS's moves: all but Or-opt, whose unreversed insertions are segment exchanges (found
-    /// from the exchange's cuts) and whose reversed ones are rare gains. It took 43% of the
-    /// evaluation time: without it ILS makes 1.7x the kicks per second, and on 6D N=3 time
-    /// (2 threads, seeds 1-48) reaches 698.67 at 1 s against 698.83 (seeds 1-12 at 10 s:
-    /// 698.103 against 698.165); TSPLIB instances and 6D energy stay optimal at 1 s.
-    pub const ILS: MoveSet = MoveSet { two_opt: true, or_opt: false, swap: true };
+    /// ILS's moves on plateau instances: all but Or-opt, whose unreversed insertions are
+    /// segment exchanges (found from the exchange's cuts). It took 43% of the evaluation time:
+    /// without it ILS makes about twice the kicks per second, and on 6D N=3 time (2 threads,
+    /// seeds 1-48) reaches 698.67 at 1 s against 698.83 (seeds 1-12 at 10 s: 698.103 against
+    /// 698.165). Not everywhere: on 6D N=4 time at 10 s its reversed insertions count (seeds
+    /// 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05, 2946.10,
+    /// 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
+    pub const PLATEAU: MoveSet = MoveSet { two_opt: true, or_opt: false, swap: true };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -623,7 +625,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let moves = match method {
         Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
         Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false },
-        _ => MoveSet::ILS,
+        _ if plateau => MoveSet::PLATEAU,
+        _ => MoveSet::ALL,
     };
     // The walk of an order: the dummy (node n) first for open paths; the tour as given otherwise.
     let walk = |order: Vec<u32>| -> Vec<u32> {
@@ -670,6 +673,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                     r as u64,
                     ils::Escape::Kick,
                     stall_per_node,
+                    moves,
                 );
                 evals += e;
                 stopped = s;
@@ -684,7 +688,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 // A run from the NN/patching start on a loose-bound instance restarts at random
                 // when it stalls: the start's basin can hold it for good (6D N=3 time).
                 let escape = if probe && r % 2 == 0 { ils::Escape::Restart } else { ils::Escape::Kick };
-                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape, stall_per_node);
+                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape, stall_per_node, moves);
                 evals += e;
                 stopped = s;
             }
