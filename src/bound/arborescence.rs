@@ -4,7 +4,18 @@
 //! also has out-degree one. Relaxing the out-degree constraints with multipliers `pi`
 //! (arc `i -> j` costs `c_ij + pi_i`) gives `L(pi) = min 1-arborescence - sum pi`, a lower
 //! bound for every `pi`; subgradient ascent (`pi_i += t (outdeg_i - 1)`, Polyak steps) raises
-//! it. The minimum arborescence is Chu-Liu/Edmonds on the dense matrix, contracting cycles.
+//! it. The minimum arborescence is Chu-Liu/Edmonds on the dense matrix in O(n^2) ([`Dense`]),
+//! so the ascent takes hundreds of steps at 730 nodes within a second or two and tens at
+//! 4,097 nodes within its 10 s budget.
+//!
+//! ```
+//! use phasetsp::bound::arborescence::min_arborescence;
+//! let inf = f64::INFINITY;
+//! // 0 -> 1 costs 5, 0 -> 2 costs 1, 2 -> 1 costs 1: the cheapest arborescence from 0 is 0 -> 2 -> 1.
+//! let c = [inf, 5.0, 1.0, inf, inf, 9.0, inf, 1.0, inf];
+//! let (cost, parent) = min_arborescence(3, 0, &c).unwrap();
+//! assert_eq!((cost, parent), (2.0, vec![0, 2, 0]));
+//! ```
 
 use super::assignment::Assignment;
 use std::time::{Duration, Instant};
@@ -17,14 +28,156 @@ pub const BUDGET: Duration = Duration::from_secs(10);
 /// Minimum spanning arborescence rooted at `root` of the dense `n x n` matrix `c`
 /// (`+inf` = no arc): `(cost, parent)` with `parent[root] = root`. `None` if none exists.
 pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<usize>)> {
-    let mut budget = WORK_BYTES;
-    contract(n, root, c, &mut budget)
+    Dense::default().solve(n, root, c)
 }
 
-/// Memory the nested contractions may hold at once; past it the arborescence is abandoned
-/// (`None`) rather than exhausting memory (each level keeps an m x m matrix while it recurses).
-pub const WORK_BYTES: u128 = 2 << 30;
+/// Chu-Liu/Edmonds in O(n^2) time on a dense matrix, by path growing (Tarjan): follow cheapest
+/// in-arcs from a node until the path reaches the root or the finished part, or closes a
+/// cycle; a cycle is contracted in place by merging its members' rows and columns into one
+/// (O(n) per member), so no level copies the matrix. The buffers are kept between calls (the
+/// Lagrangian ascent solves one arborescence per step; at 4,097 nodes they take 200 MB).
+#[derive(Default)]
+pub struct Dense {
+    /// Working costs between current supernodes, by representative slot.
+    m: Vec<f64>,
+    /// The original arc (tail, head) that realises each entry of `m`.
+    arc: Vec<(u32, u32)>,
+}
 
+impl Dense {
+    /// As [`min_arborescence`], reusing this workspace.
+    pub fn solve(&mut self, n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<usize>)> {
+        if n == 1 {
+            return Some((0.0, vec![root]));
+        }
+        self.m.clear();
+        self.m.extend_from_slice(&c[..n * n]);
+        self.arc.clear();
+        self.arc.extend((0..n * n).map(|k| ((k / n) as u32, (k % n) as u32)));
+        let (m, arc) = (&mut self.m, &mut self.arc);
+        // Ids: 0..n the nodes, n.. the contracted cycles in creation order.
+        let mut sid: Vec<usize> = (0..n).collect(); // slot -> id of the supernode it stands for
+        let mut slot_of: Vec<usize> = (0..n).collect(); // node -> slot of its supernode (lazy)
+        let mut up: Vec<usize> = vec![usize::MAX; n]; // id -> id of the cycle it joined
+        let mut cyc_in: Vec<(u32, u32)> = vec![(0, 0); n]; // id -> its in-arc inside that cycle
+        let mut members: Vec<Vec<usize>> = Vec::new(); // cycle id - n -> member ids
+        let mut alive: Vec<usize> = (0..n).collect(); // live slots
+        let mut inw = vec![0.0; n]; // slot -> adjusted cost of its chosen in-arc
+        let mut in_arc = vec![(0u32, 0u32); n]; // slot -> that arc (original)
+        let mut state = vec![0u8; n]; // slot: 0 new, 1 on the path, 2 finished
+        state[root] = 2;
+        fn find(slot_of: &mut [usize], x: usize) -> usize {
+            let mut r = x;
+            while slot_of[r] != r {
+                r = slot_of[r];
+            }
+            let mut y = x;
+            while slot_of[y] != r {
+                let nx = slot_of[y];
+                slot_of[y] = r;
+                y = nx;
+            }
+            r
+        }
+        let mut path: Vec<usize> = Vec::new();
+        for start in 0..n {
+            let mut x = find(&mut slot_of, start);
+            loop {
+                if state[x] == 2 {
+                    for &p in &path {
+                        state[p] = 2;
+                    }
+                    path.clear();
+                    break;
+                }
+                if state[x] == 1 {
+                    // The path from x to its top is a cycle: contract it into slot x.
+                    let k = path.iter().rposition(|&p| p == x).expect("x is on the path");
+                    let cycle: Vec<usize> = path.drain(k..).collect();
+                    let id = n + members.len();
+                    members.push(cycle.iter().map(|&p| sid[p]).collect());
+                    up.push(usize::MAX);
+                    cyc_in.push((0, 0));
+                    for &p in &cycle {
+                        up[sid[p]] = id;
+                        cyc_in[sid[p]] = in_arc[p];
+                    }
+                    alive.retain(|&a| a == x || !cycle.contains(&a));
+                    for &a in &alive {
+                        if a == x {
+                            continue;
+                        }
+                        let (mut bin, mut bin_arc) = (m[a * n + x] - inw[x], arc[a * n + x]);
+                        let (mut bout, mut bout_arc) = (m[x * n + a], arc[x * n + a]);
+                        for &p in &cycle[1..] {
+                            let w = m[a * n + p] - inw[p];
+                            if w < bin {
+                                (bin, bin_arc) = (w, arc[a * n + p]);
+                            }
+                            if m[p * n + a] < bout {
+                                (bout, bout_arc) = (m[p * n + a], arc[p * n + a]);
+                            }
+                        }
+                        (m[a * n + x], arc[a * n + x]) = (bin, bin_arc);
+                        (m[x * n + a], arc[x * n + a]) = (bout, bout_arc);
+                    }
+                    for &p in &cycle[1..] {
+                        slot_of[p] = x;
+                    }
+                    sid[x] = id;
+                    state[x] = 0;
+                }
+                // x is new: push it and follow its cheapest in-arc.
+                state[x] = 1;
+                path.push(x);
+                let (mut best, mut from) = (f64::INFINITY, usize::MAX);
+                for &a in &alive {
+                    if a != x && m[a * n + x] < best {
+                        (best, from) = (m[a * n + x], a);
+                    }
+                }
+                if from == usize::MAX {
+                    return None;
+                }
+                inw[x] = best;
+                in_arc[x] = arc[from * n + x];
+                x = from;
+            }
+        }
+        // Expand: every live supernode keeps its chosen in-arc; a cycle's arc enters the member
+        // holding its head, and the other members keep their in-arcs inside the cycle.
+        let mut fin: Vec<(u32, u32)> = vec![(u32::MAX, u32::MAX); n + members.len()];
+        for &a in &alive {
+            if a != root {
+                fin[sid[a]] = in_arc[a];
+            }
+        }
+        for cid in (n..n + members.len()).rev() {
+            let (u, v) = fin[cid];
+            // The member containing v: climb from v to the child of cid.
+            let mut y = v as usize;
+            while up[y] != cid {
+                y = up[y];
+            }
+            for &mb in &members[cid - n] {
+                fin[mb] = if mb == y { (u, v) } else { cyc_in[mb] };
+            }
+        }
+        let mut parent = vec![root; n];
+        let mut cost = 0.0;
+        for v in (0..n).filter(|&v| v != root) {
+            let (u, h) = fin[v];
+            debug_assert_eq!(h as usize, v);
+            parent[v] = u as usize;
+            cost += c[u as usize * n + v];
+        }
+        Some((cost, parent))
+    }
+}
+
+/// The recursive Chu-Liu/Edmonds this module used before [`Dense`] (a new matrix per level):
+/// kept as the tests' reference.
+#[cfg(test)]
 fn contract(n: usize, root: usize, c: &[f64], budget: &mut u128) -> Option<(f64, Vec<usize>)> {
     if n == 1 {
         return Some((0.0, vec![root]));
@@ -138,6 +291,7 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
     // Small first steps: large ones drive pi where the arborescences need many contractions.
     let mut lambda: f64 = 0.5;
     let mut stale = 0;
+    let mut ws = Dense::default();
     for _ in 0..MAX_ITER {
         if t0.elapsed() > budget {
             break;
@@ -147,7 +301,7 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
                 c[i * n + j] = w[i * n + j] + pi[i];
             }
         }
-        let Some((arb, parent)) = min_arborescence(n, root, &c) else {
+        let Some((arb, parent)) = ws.solve(n, root, &c) else {
             break;
         };
         // Cheapest arc into the root.
@@ -246,6 +400,50 @@ mod tests {
             }
         }
         best
+    }
+
+    /// The dense path-growing version agrees with the recursive one on larger instances with
+    /// ties and missing arcs (one workspace across calls of different sizes).
+    #[test]
+    fn dense_edmonds_matches_the_recursive_one() {
+        let mut s = 987654321u64;
+        let mut ws = Dense::default();
+        for n in [7usize, 12, 30, 60, 120] {
+            for round in 0..10 {
+                let c: Vec<f64> = (0..n * n)
+                    .map(|k| {
+                        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                        let r = s >> 33;
+                        if k % (n + 1) == 0 || (round % 2 == 1 && r.is_multiple_of(7)) {
+                            f64::INFINITY
+                        } else {
+                            (r % 25) as f64
+                        }
+                    })
+                    .collect();
+                let root = round % n;
+                let want = contract(n, root, &c, &mut u128::MAX.clone());
+                let got = ws.solve(n, root, &c);
+                match (want, got) {
+                    (None, None) => {}
+                    (Some((w, _)), Some((g, parent))) => {
+                        assert!((w - g).abs() < 1e-9, "n={n} round={round}: {g} vs {w}");
+                        assert_eq!(parent[root], root);
+                        // An arborescence: every node reaches the root.
+                        for v in 0..n {
+                            let mut y = v;
+                            for _ in 0..n {
+                                y = parent[y];
+                            }
+                            assert_eq!(y, root, "n={n} round={round}: node {v} does not reach the root");
+                        }
+                        let sum: f64 = (0..n).filter(|&v| v != root).map(|v| c[parent[v] * n + v]).sum();
+                        assert!((sum - g).abs() < 1e-9);
+                    }
+                    (w, g) => panic!("n={n} round={round}: existence differs: {:?} vs {:?}", w.map(|x| x.0), g.map(|x| x.0)),
+                }
+            }
+        }
     }
 
     #[test]

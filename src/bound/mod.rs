@@ -40,6 +40,9 @@ pub struct Bounds {
 /// Computes both bounds.
 pub fn bounds(m: &CostMatrix, obj: Objective) -> crate::Result<Bounds> {
     let t0 = std::time::Instant::now();
+    // The tour matrix, the assignment's copy, the ascent's costs and the arborescence's
+    // workspace (costs and arcs): five matrices' worth, refused up front if they cannot fit.
+    crate::matrix::build::check_fits(m.n() + usize::from(obj == Objective::Path), 5, None)?;
     let (n, w) = tour_matrix(m, obj);
     let ap = assignment::Assignment::solve(n, &w).ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);
