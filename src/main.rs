@@ -125,6 +125,13 @@ enum Cmd {
         /// Objective (default: path for phase spaces, tour for TSPLIB).
         #[arg(long, value_enum)]
         objective: Option<Objective>,
+        /// Wall-clock budget in seconds for both bounds; the Lagrangian ascent stops when it is spent.
+        #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
+        time_limit: f64,
+        /// Subgradient steps of the Lagrangian ascent at most (a cap that binds before the time
+        /// limit makes the bound the same on every machine).
+        #[arg(long, default_value_t = 400)]
+        steps: usize,
         /// One JSON object on stdout.
         #[arg(long)]
         json: bool,
@@ -304,16 +311,20 @@ fn run(cli: Cli) -> Result<()> {
                 println!("wrote {}/report.md, report.json and {} figures in {:.1} s", out.display(), r.figures.len(), r.seconds);
             }
         }
-        Cmd::Bound { inst, objective, json } => {
+        Cmd::Bound { inst, objective, time_limit, steps, json } => {
+            if !(time_limit.is_finite() && time_limit > 0.0) {
+                bail!("invalid time-limit: {time_limit} (must be a positive number of seconds)");
+            }
             let i = inst.resolve()?;
             let obj = objective.unwrap_or(i.default_objective);
-            let b = phasetsp::bound::bounds(&i.matrix, obj)?;
+            let ascent = phasetsp::bound::Ascent { budget: std::time::Duration::from_secs_f64(time_limit), max_steps: steps };
+            let b = phasetsp::bound::bounds_with(&i.matrix, obj, ascent)?;
             if json {
                 print_json(&with_instance(serde_json::to_value(&b)?, &i))?;
             } else {
                 println!("{} (instance {}), {} objective", i.name, i.id, obj.name());
                 println!("  assignment bound {}", b.assignment);
-                println!("  lagrangian bound {}", b.lagrangian);
+                println!("  lagrangian bound {} ({} steps)", b.lagrangian, b.lagrangian_steps);
                 println!("  {:.3} s", b.seconds);
             }
         }

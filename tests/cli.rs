@@ -52,10 +52,21 @@ fn solve_json_has_the_documented_keys() {
     }
     assert!(nn["ties"].get("max").is_some() && nn["ties"].get("histogram").is_some());
     let b = json(&["bound", "--dim", "2", "--n", "3", "--json"]);
-    for k in ["assignment", "lagrangian", "seconds"] {
+    for k in ["assignment", "lagrangian", "lagrangian_steps", "seconds"] {
         assert!(b.get(k).is_some(), "missing {k}");
     }
     assert!(b["lagrangian"].as_f64().unwrap() <= 8.711466 + 1e-6);
+}
+
+/// A step cap bounds the Lagrangian ascent and makes it repeatable; fewer steps give no
+/// better a bound than more.
+#[test]
+fn bound_steps_cap_the_ascent() {
+    let run = |steps: &str| json(&["bound", "--dim", "6", "--n", "3", "--steps", steps, "--json"]);
+    let (a, b, more) = (run("20"), run("20"), run("60"));
+    assert!(a["lagrangian_steps"].as_u64().unwrap() <= 20);
+    assert_eq!(a["lagrangian"], b["lagrangian"]);
+    assert!(a["lagrangian"].as_f64().unwrap() <= more["lagrangian"].as_f64().unwrap() + 1e-9);
 }
 
 #[test]
@@ -95,6 +106,8 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["solve", "--dim", "2", "--n", "4", "--method", "brute"], "safe limit"),
         (&["solve", "--dim", "2", "--n", "5", "--method", "dp", "--max-memory", "64"], "Held-Karp table"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
+        (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
+        (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
     ];
     for (args, want) in cases {
         let (code, _, err) = phasetsp(args);

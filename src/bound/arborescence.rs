@@ -20,7 +20,7 @@
 use super::assignment::Assignment;
 use std::time::{Duration, Instant};
 
-/// Subgradient iterations at most.
+/// Subgradient steps at most, by default.
 pub const MAX_ITER: usize = 400;
 /// Default time budget of the ascent.
 pub const BUDGET: Duration = Duration::from_secs(10);
@@ -273,10 +273,11 @@ fn contract(n: usize, root: usize, c: &[f64], budget: &mut u128) -> Option<(f64,
 }
 
 /// Best Lagrangian bound found by subgradient ascent on the tour matrix `w` (`n x n`,
-/// diagonal `+inf`), started from the assignment problem's row duals (`pi = -u`).
-pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budget: Duration) -> f64 {
+/// diagonal `+inf`), started from the assignment problem's row duals (`pi = -u`), within
+/// `max_steps` steps and until `budget` after `t0`; returns (bound, steps taken).
+pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budget: Duration, max_steps: usize) -> (f64, usize) {
     if n < 2 {
-        return 0.0;
+        return (0.0, 0);
     }
     // Polyak target: a tour obtained by patching the assignment greedily is an upper bound;
     // a cheap stand-in is nearest neighbour on w.
@@ -292,10 +293,12 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
     let mut lambda: f64 = 0.5;
     let mut stale = 0;
     let mut ws = Dense::default();
-    for _ in 0..MAX_ITER {
+    let mut steps = 0;
+    for _ in 0..max_steps {
         if t0.elapsed() > budget {
             break;
         }
+        steps += 1;
         for i in 0..n {
             for j in 0..n {
                 c[i * n + j] = w[i * n + j] + pi[i];
@@ -343,7 +346,7 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
             break;
         }
     }
-    best
+    (best, steps)
 }
 
 fn nn_tour(n: usize, w: &[f64]) -> f64 {

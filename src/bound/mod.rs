@@ -26,19 +26,44 @@ pub fn tour_matrix(m: &CostMatrix, obj: Objective) -> (usize, Vec<f64>) {
     (big_n, w)
 }
 
-/// The bounds printed by `phasetsp bound` (JSON keys `assignment`, `lagrangian`, `seconds`).
+/// The bounds printed by `phasetsp bound` (JSON keys `assignment`, `lagrangian`,
+/// `lagrangian_steps`, `seconds`).
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Bounds {
     /// Assignment-problem bound.
     pub assignment: f64,
-    /// Lagrangian 1-arborescence bound (null when no ascent step fitted the time and memory budget).
+    /// Lagrangian 1-arborescence bound (null when no ascent step fitted the time budget).
     pub lagrangian: f64,
+    /// Subgradient steps the ascent took (it stops at its step cap, its time budget, or when
+    /// the step size has shrunk to nothing).
+    pub lagrangian_steps: usize,
     /// Wall-clock seconds for both.
     pub seconds: f64,
 }
 
-/// Computes both bounds.
+/// Limits of the Lagrangian ascent.
+#[derive(Clone, Copy, Debug)]
+pub struct Ascent {
+    /// Wall-clock budget from the start of [`bounds_with`] (assignment included).
+    pub budget: std::time::Duration,
+    /// Subgradient steps at most: a cap that binds before the budget makes the bound
+    /// independent of the machine's speed.
+    pub max_steps: usize,
+}
+
+impl Default for Ascent {
+    fn default() -> Self {
+        Ascent { budget: arborescence::BUDGET, max_steps: arborescence::MAX_ITER }
+    }
+}
+
+/// Computes both bounds with the default ascent limits (10 s, 400 steps).
 pub fn bounds(m: &CostMatrix, obj: Objective) -> crate::Result<Bounds> {
+    bounds_with(m, obj, Ascent::default())
+}
+
+/// Computes both bounds.
+pub fn bounds_with(m: &CostMatrix, obj: Objective, ascent: Ascent) -> crate::Result<Bounds> {
     let t0 = std::time::Instant::now();
     // The tour matrix, the assignment's copy, the ascent's costs and the arborescence's
     // workspace (costs and arcs): five matrices' worth, refused up front if they cannot fit.
@@ -46,6 +71,6 @@ pub fn bounds(m: &CostMatrix, obj: Objective) -> crate::Result<Bounds> {
     let (n, w) = tour_matrix(m, obj);
     let ap = assignment::Assignment::solve(n, &w).ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);
-    let lagrangian = arborescence::lagrangian_bound(n, &w, &ap, t0, arborescence::BUDGET);
-    Ok(Bounds { assignment, lagrangian, seconds: t0.elapsed().as_secs_f64() })
+    let (lagrangian, lagrangian_steps) = arborescence::lagrangian_bound(n, &w, &ap, t0, ascent.budget, ascent.max_steps);
+    Ok(Bounds { assignment, lagrangian, lagrangian_steps, seconds: t0.elapsed().as_secs_f64() })
 }

@@ -164,7 +164,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let root_lb = root.cost(&w);
     // The Lagrangian bound often closes the gap on its own (it is within 0.01% on ftv33).
     let budget = std::time::Duration::from_secs_f64(opt.time_limit.map_or(5.0, |t| (0.2 * t).min(5.0)));
-    let lagr = lagrangian_bound(big_n, &w, &root, Instant::now(), budget);
+    let (lagr, _) = lagrangian_bound(big_n, &w, &root, Instant::now(), budget, crate::bound::arborescence::MAX_ITER);
     let mut bb = Bb {
         n: big_n,
         w,
