@@ -38,7 +38,7 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
 /// Lagrangian ascent solves one arborescence per step; at 4,097 nodes they take 200 MB).
 #[derive(Default)]
 pub struct Dense {
-    /// Working costs between current supernodes, by representative slot.
+    /// Working costs between current supernodes, by representative slot: `m[head * n + tail]`.
     m: Vec<f64>,
     /// The original arc (tail, head) that realises each entry of `m`.
     arc: Vec<(u32, u32)>,
@@ -47,13 +47,21 @@ pub struct Dense {
 impl Dense {
     /// As [`min_arborescence`], reusing this workspace.
     pub fn solve(&mut self, n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<usize>)> {
+        let ct: Vec<f64> = (0..n * n).map(|k| c[(k % n) * n + k / n]).collect();
+        self.solve_in(n, root, &ct)
+    }
+
+    /// As [`Dense::solve`] for the matrix given by columns: `ct[v * n + u]` is the cost of
+    /// `u -> v`. Every step of the search scans one node's in-arcs, so they are kept
+    /// contiguous (by rows, each scan would touch n cache lines: at 4,097 nodes most of a step).
+    pub fn solve_in(&mut self, n: usize, root: usize, ct: &[f64]) -> Option<(f64, Vec<usize>)> {
         if n == 1 {
             return Some((0.0, vec![root]));
         }
         self.m.clear();
-        self.m.extend_from_slice(&c[..n * n]);
+        self.m.extend_from_slice(&ct[..n * n]);
         self.arc.clear();
-        self.arc.extend((0..n * n).map(|k| ((k / n) as u32, (k % n) as u32)));
+        self.arc.extend((0..n * n).map(|k| ((k % n) as u32, (k / n) as u32)));
         let (m, arc) = (&mut self.m, &mut self.arc);
         // Ids: 0..n the nodes, n.. the contracted cycles in creation order.
         let mut sid: Vec<usize> = (0..n).collect(); // slot -> id of the supernode it stands for
@@ -107,19 +115,19 @@ impl Dense {
                         if a == x {
                             continue;
                         }
-                        let (mut bin, mut bin_arc) = (m[a * n + x] - inw[x], arc[a * n + x]);
-                        let (mut bout, mut bout_arc) = (m[x * n + a], arc[x * n + a]);
+                        let (mut bin, mut bin_arc) = (m[x * n + a] - inw[x], arc[x * n + a]);
+                        let (mut bout, mut bout_arc) = (m[a * n + x], arc[a * n + x]);
                         for &p in &cycle[1..] {
-                            let w = m[a * n + p] - inw[p];
+                            let w = m[p * n + a] - inw[p];
                             if w < bin {
-                                (bin, bin_arc) = (w, arc[a * n + p]);
+                                (bin, bin_arc) = (w, arc[p * n + a]);
                             }
-                            if m[p * n + a] < bout {
-                                (bout, bout_arc) = (m[p * n + a], arc[p * n + a]);
+                            if m[a * n + p] < bout {
+                                (bout, bout_arc) = (m[a * n + p], arc[a * n + p]);
                             }
                         }
-                        (m[a * n + x], arc[a * n + x]) = (bin, bin_arc);
-                        (m[x * n + a], arc[x * n + a]) = (bout, bout_arc);
+                        (m[x * n + a], arc[x * n + a]) = (bin, bin_arc);
+                        (m[a * n + x], arc[a * n + x]) = (bout, bout_arc);
                     }
                     for &p in &cycle[1..] {
                         slot_of[p] = x;
@@ -132,15 +140,15 @@ impl Dense {
                 path.push(x);
                 let (mut best, mut from) = (f64::INFINITY, usize::MAX);
                 for &a in &alive {
-                    if a != x && m[a * n + x] < best {
-                        (best, from) = (m[a * n + x], a);
+                    if a != x && m[x * n + a] < best {
+                        (best, from) = (m[x * n + a], a);
                     }
                 }
                 if from == usize::MAX {
                     return None;
                 }
                 inw[x] = best;
-                in_arc[x] = arc[from * n + x];
+                in_arc[x] = arc[x * n + from];
                 x = from;
             }
         }
@@ -169,7 +177,7 @@ impl Dense {
             let (u, h) = fin[v];
             debug_assert_eq!(h as usize, v);
             parent[v] = u as usize;
-            cost += c[u as usize * n + v];
+            cost += ct[v * n + u as usize];
         }
         Some((cost, parent))
     }
@@ -287,7 +295,9 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
     // so L(pi) starts near the assignment bound instead of far below it.
     let (u, _) = ap.duals();
     let mut pi: Vec<f64> = u.iter().map(|x| -x).collect();
-    let mut c = w.to_vec();
+    // The costs by columns (`ct[j * n + i]` = cost of i -> j), as the arborescence reads them.
+    let wt: Vec<f64> = (0..n * n).map(|k| w[(k % n) * n + k / n]).collect();
+    let mut c = wt.clone();
     let mut best = f64::NEG_INFINITY;
     // Small first steps: large ones drive pi where the arborescences need many contractions.
     let mut lambda: f64 = 0.5;
@@ -299,19 +309,19 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
             break;
         }
         steps += 1;
-        for i in 0..n {
-            for j in 0..n {
-                c[i * n + j] = w[i * n + j] + pi[i];
+        for j in 0..n {
+            for i in 0..n {
+                c[j * n + i] = wt[j * n + i] + pi[i];
             }
         }
-        let Some((arb, parent)) = ws.solve(n, root, &c) else {
+        let Some((arb, parent)) = ws.solve_in(n, root, &c) else {
             break;
         };
         // Cheapest arc into the root.
         let (mut into, mut from) = (f64::INFINITY, 0);
         for u in 1..n {
-            if c[u * n + root] < into {
-                into = c[u * n + root];
+            if c[root * n + u] < into {
+                into = c[root * n + u];
                 from = u;
             }
         }
