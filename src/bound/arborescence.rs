@@ -6,7 +6,7 @@
 //! bound for every `pi`; subgradient ascent (`pi_i += t (outdeg_i - 1)`, Polyak steps) raises
 //! it. The minimum arborescence is Chu-Liu/Edmonds on the dense matrix in O(n^2) ([`Dense`]),
 //! so the ascent takes its 400 steps at 730 nodes within two seconds, and about 25 at 4,097
-//! nodes within its 10 s budget (0.27 s a step here: there the bound depends on the machine).
+//! nodes within its 10 s budget (0.2 s a step here: there the bound depends on the machine).
 //!
 //! ```
 //! use phasetsp::bound::arborescence::min_arborescence;
