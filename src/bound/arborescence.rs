@@ -5,8 +5,8 @@
 //! (arc `i -> j` costs `c_ij + pi_i`) gives `L(pi) = min 1-arborescence - sum pi`, a lower
 //! bound for every `pi`; subgradient ascent (`pi_i += t (outdeg_i - 1)`, Polyak steps) raises
 //! it. The minimum arborescence is Chu-Liu/Edmonds on the dense matrix in O(n^2) ([`Dense`]),
-//! so the ascent takes its 400 steps at 730 nodes within two seconds, and about 25 at 4,097
-//! nodes within its 10 s budget (0.2 s a step here: there the bound depends on the machine).
+//! so the ascent takes its 400 steps at 730 nodes within two seconds, and about 30 at 4,097
+//! nodes within its 10 s budget (0.17 s a step here: there the bound depends on the machine).
 //!
 //! ```
 //! use phasetsp::bound::arborescence::min_arborescence;
@@ -40,7 +40,8 @@ pub fn min_arborescence(n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<us
 pub struct Dense {
     /// Working costs between current supernodes, by representative slot: `m[head * n + tail]`.
     m: Vec<f64>,
-    /// The original arc (tail, head) that realises each entry of `m`.
+    /// The original arc (tail, head) that realises each entry of `m`, written only for the
+    /// rows and columns of contracted slots (elsewhere the entry's own arc: no per-call fill).
     arc: Vec<(u32, u32)>,
 }
 
@@ -55,14 +56,38 @@ impl Dense {
     /// `u -> v`. Every step of the search scans one node's in-arcs, so they are kept
     /// contiguous (by rows, each scan would touch n cache lines: at 4,097 nodes most of a step).
     pub fn solve_in(&mut self, n: usize, root: usize, ct: &[f64]) -> Option<(f64, Vec<usize>)> {
+        self.costs(n).copy_from_slice(&ct[..n * n]);
+        let parent = self.solve_filled(n, root)?;
+        let cost = (0..n).filter(|&v| v != root).map(|v| ct[v * n + parent[v]]).sum();
+        Some((cost, parent))
+    }
+
+    /// The `n x n` cost buffer by columns, for the caller to fill before [`Dense::solve_filled`]
+    /// (saves a copy of the matrix per call).
+    pub fn costs(&mut self, n: usize) -> &mut [f64] {
+        self.m.resize(n * n, 0.0);
+        &mut self.m[..]
+    }
+
+    /// The parents of the minimum arborescence of the costs in [`Dense::costs`] (which it
+    /// overwrites), or `None` if none exists.
+    pub fn solve_filled(&mut self, n: usize, root: usize) -> Option<Vec<usize>> {
         if n == 1 {
-            return Some((0.0, vec![root]));
+            return Some(vec![root]);
         }
-        self.m.clear();
-        self.m.extend_from_slice(&ct[..n * n]);
-        self.arc.clear();
-        self.arc.extend((0..n * n).map(|k| ((k % n) as u32, (k / n) as u32)));
+        if self.arc.len() != n * n {
+            self.arc = vec![(0, 0); n * n];
+        }
         let (m, arc) = (&mut self.m, &mut self.arc);
+        // A slot whose row and column `arc` holds (it was a contraction target).
+        let mut merged = vec![false; n];
+        let arc_of = |arc: &[(u32, u32)], merged: &[bool], h: usize, t: usize| {
+            if merged[h] || merged[t] {
+                arc[h * n + t]
+            } else {
+                (t as u32, h as u32)
+            }
+        };
         // Ids: 0..n the nodes, n.. the contracted cycles in creation order.
         let mut sid: Vec<usize> = (0..n).collect(); // slot -> id of the supernode it stands for
         let mut slot_of: Vec<usize> = (0..n).collect(); // node -> slot of its supernode (lazy)
@@ -115,20 +140,21 @@ impl Dense {
                         if a == x {
                             continue;
                         }
-                        let (mut bin, mut bin_arc) = (m[x * n + a] - inw[x], arc[x * n + a]);
-                        let (mut bout, mut bout_arc) = (m[a * n + x], arc[a * n + x]);
+                        let (mut bin, mut bin_arc) = (m[x * n + a] - inw[x], arc_of(arc, &merged, x, a));
+                        let (mut bout, mut bout_arc) = (m[a * n + x], arc_of(arc, &merged, a, x));
                         for &p in &cycle[1..] {
                             let w = m[p * n + a] - inw[p];
                             if w < bin {
-                                (bin, bin_arc) = (w, arc[p * n + a]);
+                                (bin, bin_arc) = (w, arc_of(arc, &merged, p, a));
                             }
                             if m[a * n + p] < bout {
-                                (bout, bout_arc) = (m[a * n + p], arc[a * n + p]);
+                                (bout, bout_arc) = (m[a * n + p], arc_of(arc, &merged, a, p));
                             }
                         }
                         (m[x * n + a], arc[x * n + a]) = (bin, bin_arc);
                         (m[a * n + x], arc[a * n + x]) = (bout, bout_arc);
                     }
+                    merged[x] = true;
                     for &p in &cycle[1..] {
                         slot_of[p] = x;
                     }
@@ -148,7 +174,7 @@ impl Dense {
                     return None;
                 }
                 inw[x] = best;
-                in_arc[x] = arc[x * n + from];
+                in_arc[x] = arc_of(arc, &merged, x, from);
                 x = from;
             }
         }
@@ -172,14 +198,12 @@ impl Dense {
             }
         }
         let mut parent = vec![root; n];
-        let mut cost = 0.0;
         for v in (0..n).filter(|&v| v != root) {
             let (u, h) = fin[v];
             debug_assert_eq!(h as usize, v);
             parent[v] = u as usize;
-            cost += ct[v * n + u as usize];
         }
-        Some((cost, parent))
+        Some(parent)
     }
 }
 
@@ -297,7 +321,7 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
     let mut pi: Vec<f64> = u.iter().map(|x| -x).collect();
     // The costs by columns (`ct[j * n + i]` = cost of i -> j), as the arborescence reads them.
     let wt: Vec<f64> = (0..n * n).map(|k| w[(k % n) * n + k / n]).collect();
-    let mut c = wt.clone();
+
     let mut best = f64::NEG_INFINITY;
     // Small first steps: large ones drive pi where the arborescences need many contractions.
     let mut lambda: f64 = 0.5;
@@ -309,15 +333,13 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
             break;
         }
         steps += 1;
-        for j in 0..n {
-            for i in 0..n {
-                c[j * n + i] = wt[j * n + i] + pi[i];
+        let c = ws.costs(n);
+        for (col, wcol) in c.chunks_exact_mut(n).zip(wt.chunks_exact(n)) {
+            for ((x, &wx), &p) in col.iter_mut().zip(wcol).zip(&pi) {
+                *x = wx + p;
             }
         }
-        let Some((arb, parent)) = ws.solve_in(n, root, &c) else {
-            break;
-        };
-        // Cheapest arc into the root.
+        // Cheapest arc into the root (read before the arborescence overwrites the costs).
         let (mut into, mut from) = (f64::INFINITY, 0);
         for u in 1..n {
             if c[root * n + u] < into {
@@ -325,6 +347,10 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
                 from = u;
             }
         }
+        let Some(parent) = ws.solve_filled(n, root) else {
+            break;
+        };
+        let arb: f64 = (0..n).filter(|&v| v != root).map(|v| wt[v * n + parent[v]] + pi[parent[v]]).sum();
         let value = arb + into - pi.iter().sum::<f64>();
         if best == f64::NEG_INFINITY || value > best + 1e-12 * best.abs() {
             best = value;
