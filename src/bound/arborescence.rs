@@ -48,22 +48,18 @@ pub struct Dense {
 impl Dense {
     /// As [`min_arborescence`], reusing this workspace.
     pub fn solve(&mut self, n: usize, root: usize, c: &[f64]) -> Option<(f64, Vec<usize>)> {
-        let ct: Vec<f64> = (0..n * n).map(|k| c[(k % n) * n + k / n]).collect();
-        self.solve_in(n, root, &ct)
-    }
-
-    /// As [`Dense::solve`] for the matrix given by columns: `ct[v * n + u]` is the cost of
-    /// `u -> v`. Every step of the search scans one node's in-arcs, so they are kept
-    /// contiguous (by rows, each scan would touch n cache lines: at 4,097 nodes most of a step).
-    pub fn solve_in(&mut self, n: usize, root: usize, ct: &[f64]) -> Option<(f64, Vec<usize>)> {
-        self.costs(n).copy_from_slice(&ct[..n * n]);
+        for (k, x) in self.costs(n).iter_mut().enumerate() {
+            *x = c[(k % n) * n + k / n];
+        }
         let parent = self.solve_filled(n, root)?;
-        let cost = (0..n).filter(|&v| v != root).map(|v| ct[v * n + parent[v]]).sum();
+        let cost = (0..n).filter(|&v| v != root).map(|v| c[parent[v] * n + v]).sum();
         Some((cost, parent))
     }
 
-    /// The `n x n` cost buffer by columns, for the caller to fill before [`Dense::solve_filled`]
-    /// (saves a copy of the matrix per call).
+    /// The `n x n` cost buffer by columns (`[v * n + u]` is the cost of `u -> v`), for the
+    /// caller to fill before [`Dense::solve_filled`]. Every step of the search scans one
+    /// node's in-arcs, so they are kept contiguous (by rows, each scan would touch n cache
+    /// lines: at 4,097 nodes most of a step).
     pub fn costs(&mut self, n: usize) -> &mut [f64] {
         self.m.resize(n * n, 0.0);
         &mut self.m[..]
