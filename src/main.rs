@@ -244,11 +244,20 @@ fn run(cli: Cli) -> Result<()> {
             let order = path::parse_list(&p)?;
             let obj = objective.unwrap_or(i.default_objective);
             let c = path::checked_cost(&i.matrix, obj, &order)?;
+            let arcs = path::arc_counts(&i.matrix, obj, &order);
             if json {
-                print_json(&with_instance(serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() }), &i))?;
+                let mut v = serde_json::json!({ "cost": c, "objective": obj, "n": i.matrix.n() });
+                if let Some(a) = &arcs {
+                    v["arc_counts"] = arc_counts_json(a);
+                }
+                print_json(&with_instance(v, &i))?;
             } else {
                 println!("{c}");
                 eprintln!("{} (instance {}), {} objective", i.name, i.id, obj.name());
+                if let Some(a) = &arcs {
+                    let parts: Vec<String> = a.iter().map(|(cost, count)| format!("{count} x {cost:.6}")).collect();
+                    eprintln!("arcs: {}", parts.join(", "));
+                }
             }
         }
         Cmd::Solve { inst, search: s, method } => {
@@ -259,6 +268,9 @@ fn run(cli: Cli) -> Result<()> {
             let r = search::run(&i.matrix, obj, method, &opt)?;
             if s.json {
                 let mut v = with_instance(serde_json::to_value(&r)?, &i);
+                if let Some(a) = path::arc_counts(&i.matrix, obj, &r.path) {
+                    v["arc_counts"] = arc_counts_json(&a);
+                }
                 v["seed"] = inst.seed.into();
                 v["threads"] = rayon::current_num_threads().into();
                 print_json(&v)?;
@@ -374,4 +386,9 @@ fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Option
         progress: !s.json && std::io::stderr().is_terminal(),
         stop,
     })
+}
+
+/// `[{cost, count}, ...]` of a path's arcs by cost.
+fn arc_counts_json(a: &[(f64, usize)]) -> serde_json::Value {
+    a.iter().map(|&(cost, count)| serde_json::json!({ "cost": cost, "count": count })).collect()
 }

@@ -97,8 +97,76 @@ pub fn to_successors(order: &[u32], n: usize, obj: Objective) -> Vec<usize> {
     succ
 }
 
+/// Most distinct arc costs that [`arc_counts`] lists.
+pub const ARC_COUNTS_MAX: usize = 32;
+
+/// The arcs of `order` (its closing arc too for a tour), grouped by cost: `(cost, count)`
+/// ascending, or `None` when they take more than `ARC_COUNTS_MAX` distinct costs. On plateau
+/// instances this is the path's make-up: a 6D N=3 time path of 698.30 is 254 arcs of 0.79,
+/// 397 of 1.0 and 77 of 1.30.
+///
+/// ```
+/// use phasetsp::matrix::{CostMatrix, MatrixMeta};
+/// use phasetsp::path::{arc_counts, Objective};
+/// let m = CostMatrix::from_vec(3, vec![0., 1., 2., 1., 0., 1., 2., 2., 0.], MatrixMeta::external("t")).unwrap();
+/// assert_eq!(arc_counts(&m, Objective::Path, &[0, 1, 2]), Some(vec![(1.0, 2)]));
+/// assert_eq!(arc_counts(&m, Objective::Tour, &[0, 1, 2]), Some(vec![(1.0, 2), (2.0, 1)]));
+/// ```
+pub fn arc_counts(m: &CostMatrix, obj: Objective, order: &[u32]) -> Option<Vec<(f64, usize)>> {
+    let closing = (obj == Objective::Tour && order.len() > 1).then(|| (order[order.len() - 1], order[0]));
+    let mut counts: Vec<(f64, usize)> = Vec::new();
+    for (a, b) in order.windows(2).map(|w| (w[0], w[1])).chain(closing) {
+        let c = m.get(a as usize, b as usize);
+        if let Some(slot) = counts.iter_mut().find(|(x, _)| *x == c) {
+            slot.1 += 1;
+        } else if counts.len() == ARC_COUNTS_MAX {
+            return None;
+        } else {
+            counts.push((c, 1));
+        }
+    }
+    counts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Some(counts)
+}
+
 /// Validates, then returns the cost.
 pub fn checked_cost(m: &CostMatrix, obj: Objective, order: &[u32]) -> Result<f64> {
     validate(order, m.n())?;
     Ok(cost(m, obj, order))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matrix::MatrixMeta;
+
+    /// Counts cover every arc of the walk once; past `ARC_COUNTS_MAX` distinct costs there
+    /// are none.
+    #[test]
+    fn arc_counts_cover_the_walk_and_stop_past_the_limit() {
+        let n = 40;
+        // Cost i -> j = 1 + (i + j) % k: k distinct costs.
+        for k in [3, ARC_COUNTS_MAX, ARC_COUNTS_MAX + 1] {
+            let data = (0..n * n).map(|x| if x / n == x % n { 0.0 } else { 1.0 + ((x / n + x % n) % k) as f64 }).collect();
+            let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
+            let order: Vec<u32> = (0..n as u32).collect();
+            for obj in [Objective::Path, Objective::Tour] {
+                let arcs = if obj == Objective::Path { n - 1 } else { n };
+                let used: std::collections::HashSet<u64> = order
+                    .windows(2)
+                    .map(|w| m.get(w[0] as usize, w[1] as usize).to_bits())
+                    .chain((obj == Objective::Tour).then(|| m.get(n - 1, 0).to_bits()))
+                    .collect();
+                match arc_counts(&m, obj, &order) {
+                    Some(c) => {
+                        assert!(used.len() <= ARC_COUNTS_MAX);
+                        assert_eq!(c.len(), used.len());
+                        assert_eq!(c.iter().map(|x| x.1).sum::<usize>(), arcs);
+                        assert!((c.iter().map(|x| x.0 * x.1 as f64).sum::<f64>() - cost(&m, obj, &order)).abs() < 1e-9);
+                    }
+                    None => assert!(used.len() > ARC_COUNTS_MAX, "k {k}"),
+                }
+            }
+        }
+    }
 }

@@ -29,6 +29,13 @@ fn eval_matches_solve_and_rejects_non_permutations() {
     let path: Vec<String> = s["path"].as_array().unwrap().iter().map(|x| x.to_string()).collect();
     let e = json(&["eval", "--dim", "2", "--n", "3", "--path", &path.join(","), "--json"]);
     assert!((e["cost"].as_f64().unwrap() - s["cost"].as_f64().unwrap()).abs() < 1e-12);
+    // The arcs by cost add up to the path: 8 arcs, summing to its cost.
+    let arcs = e["arc_counts"].as_array().expect("arc_counts");
+    let count: u64 = arcs.iter().map(|a| a["count"].as_u64().unwrap()).sum();
+    let total: f64 = arcs.iter().map(|a| a["cost"].as_f64().unwrap() * a["count"].as_u64().unwrap() as f64).sum();
+    assert_eq!(count, 8);
+    assert!((total - e["cost"].as_f64().unwrap()).abs() < 1e-9);
+    assert!(arcs.windows(2).all(|w| w[0]["cost"].as_f64() < w[1]["cost"].as_f64()), "not ascending");
     for bad in ["0,1,2", "0,1,2,3,4,5,6,7,7", "0,1,2,3,4,5,6,7,9", "0,1,x"] {
         let (code, _, err) = phasetsp(&["eval", "--dim", "2", "--n", "3", "--path", bad]);
         assert_ne!(code, 0, "{bad}");
@@ -46,6 +53,8 @@ fn solve_json_has_the_documented_keys() {
         assert!(v["distribution"].get(k).is_some(), "missing distribution.{k}");
     }
     assert_eq!(v["distribution"]["count"], 362880);
+    let arcs: u64 = v["arc_counts"].as_array().expect("arc_counts").iter().map(|a| a["count"].as_u64().unwrap()).sum();
+    assert_eq!(arcs, 8);
     let nn = json(&["solve", "--dim", "6", "--n", "3", "--method", "nn", "--runs", "5", "--json"]);
     for k in ["count", "mean", "sd", "min", "max"] {
         assert!(nn["runs"].get(k).is_some(), "missing runs.{k}");
