@@ -336,8 +336,8 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
             }
         }
         // Cheapest arc into the root (read before the arborescence overwrites the costs).
-        let (mut into, mut from) = (f64::INFINITY, 0);
-        for u in 1..n {
+        let (mut into, mut from) = (f64::INFINITY, root);
+        for u in (0..n).filter(|&u| u != root) {
             if c[root * n + u] < into {
                 into = c[root * n + u];
                 from = u;
