@@ -2,6 +2,9 @@
 //! one predecessor (a cover by subtours). Shortest augmenting paths with potentials
 //! (Hungarian method, O(n^3)); a solution can be re-solved incrementally in O(n^2) after one of
 //! its arcs is forbidden, which is what branch and bound does at every child.
+//! [`Assignment::solve_sparse_within`] reaches the same optimum from the cheapest arcs of every
+//! row and column, checking every arc's reduced cost until none is negative: a few O(n^2)
+//! passes where the optimum uses mostly cheap arcs (ILS uses it above 2,000 points).
 //!
 //! ```
 //! use phasetsp::bound::assignment::Assignment;
@@ -89,6 +92,250 @@ impl Assignment {
             }
         }
         Some(a)
+    }
+
+    /// The same optimum from a sparse start: solves on the `k` cheapest arcs of every row (and
+    /// every column's cheapest arc), then checks the reduced cost of every arc, adds the arcs
+    /// below zero, frees the rows whose assigned arc is no longer their cheapest reduced one, and
+    /// solves again, until no arc is below zero (within 1e-12 of the largest cost). Where the
+    /// optimum uses mostly cheap arcs this takes a few O(n^2) passes instead of O(n^3): 4,097
+    /// points of a 6D grid in about 0.1 s rather than 1-2 s. `None` when `stop` fires first
+    /// or no assignment exists.
+    pub fn solve_sparse_within(n: usize, c: &[f64], k: usize, stop: &crate::search::Stop) -> Option<Assignment> {
+        use rayon::prelude::*;
+        let k = k.clamp(1, n);
+        let scale = c.iter().filter(|x| x.is_finite()).fold(0.0f64, |a, &b| a.max(b.abs()));
+        let tol = 1e-12 * scale.max(1e-300);
+        // Row lists: the k cheapest finite arcs, then each column's cheapest arc.
+        let mut rows: Vec<Vec<(u32, f64)>> = (0..n)
+            .into_par_iter()
+            .map_init(Vec::new, |idx: &mut Vec<u32>, i| {
+                let row = &c[i * n..(i + 1) * n];
+                idx.clear();
+                idx.extend((0..n as u32).filter(|&j| row[j as usize].is_finite()));
+                let cmp = |a: &u32, b: &u32| row[*a as usize].total_cmp(&row[*b as usize]).then(a.cmp(b));
+                if k < idx.len() {
+                    idx.select_nth_unstable_by(k, cmp);
+                    idx.truncate(k);
+                }
+                idx.iter().map(|&j| (j, row[j as usize])).collect()
+            })
+            .collect();
+        // One pass over the rows: every column's cheapest arc (into the lists, so that every
+        // column has one), its cheapest from a non-constant row (its reduction), and whether it
+        // is constant. As in `solve_within`, constant rows and columns (an open path's dummy:
+        // zeros) are left out of the reductions, which they would make all zero.
+        let constant = |it: &mut dyn Iterator<Item = f64>| {
+            let mut fin = it.filter(|x| x.is_finite());
+            fin.next().is_none_or(|first| fin.all(|x| x == first))
+        };
+        let flat_row: Vec<bool> = (0..n).into_par_iter().map(|i| constant(&mut c[i * n..(i + 1) * n].iter().copied())).collect();
+        let mut col_min = vec![(f64::INFINITY, u32::MAX); n];
+        let mut col_red = vec![f64::INFINITY; n];
+        let mut in_best = vec![[(f64::INFINITY, u32::MAX); IN_K]; n];
+        let mut col_first = vec![f64::NAN; n];
+        let mut flat_col = vec![true; n];
+        for i in 0..n {
+            for (j, &x) in c[i * n..(i + 1) * n].iter().enumerate() {
+                if !x.is_finite() {
+                    continue;
+                }
+                if x < col_min[j].0 {
+                    col_min[j] = (x, i as u32);
+                }
+                if !flat_row[i] && x < col_red[j] {
+                    col_red[j] = x;
+                }
+                let best = &mut in_best[j];
+                if !flat_row[i] && x < best[IN_K - 1].0 {
+                    let mut p = IN_K - 1;
+                    while p > 0 && best[p - 1].0 > x {
+                        best[p] = best[p - 1];
+                        p -= 1;
+                    }
+                    best[p] = (x, i as u32);
+                }
+                if col_first[j].is_nan() {
+                    col_first[j] = x;
+                } else if x != col_first[j] {
+                    flat_col[j] = false;
+                }
+            }
+        }
+        for (j, &(_, i)) in col_min.iter().enumerate() {
+            if i == u32::MAX {
+                return None;
+            }
+            // Every column's IN_K cheapest arcs from non-constant rows join the lists: an
+            // augmenting path must be able to reach the columns few rows list.
+            for &(x, r) in in_best[j].iter().filter(|&&(x, _)| x.is_finite()) {
+                let row = &mut rows[r as usize];
+                if !row.iter().any(|&(y, _)| y as usize == j) {
+                    row.push((j as u32, x));
+                }
+            }
+        }
+        let mut a = Assignment {
+            n,
+            u: vec![0.0; n + 1],
+            v: vec![0.0; n + 1],
+            p: vec![0; n + 1],
+            minv: vec![f64::INFINITY; n + 1],
+            way: vec![0; n + 1],
+            todo: Vec::new(),
+            reached: Vec::new(),
+        };
+        // Column reduction, row reduction and a greedy matching on the tight arcs.
+        for j in (0..n).filter(|&j| !flat_col[j]) {
+            a.v[j + 1] = if col_red[j].is_finite() { col_red[j] } else { 0.0 };
+        }
+        let mut free = Vec::new();
+        for (i, r) in rows.iter().enumerate() {
+            let (mut best, mut at) = (f64::INFINITY, 0);
+            for &(j, x) in r.iter().filter(|&&(j, _)| !flat_col[j as usize]) {
+                let h = x - a.v[j as usize + 1];
+                if h < best {
+                    best = h;
+                    at = j as usize + 1;
+                }
+            }
+            a.u[i + 1] = if best.is_finite() { best } else { 0.0 };
+            if at != 0 && a.p[at] == 0 {
+                a.p[at] = i + 1;
+            } else {
+                free.push(i + 1);
+            }
+        }
+        for j in (0..n).filter(|&j| flat_col[j]) {
+            a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
+        }
+        // Every arc of the lists has a reduced cost >= 0 now except, possibly, those of rows
+        // whose only arcs go to constant columns; lowering u fixes that.
+        for (i, r) in rows.iter().enumerate() {
+            let low = r.iter().map(|&(j, x)| x - a.v[j as usize + 1]).fold(f64::INFINITY, f64::min);
+            if low < a.u[i + 1] {
+                a.u[i + 1] = low;
+                if let Some(j) = (1..=n).find(|&j| a.p[j] == i + 1) {
+                    a.p[j] = 0;
+                    free.push(i + 1);
+                }
+            }
+        }
+        let mut sp = Sparse { done: vec![false; n + 1], heap: std::collections::BinaryHeap::new(), touched: Vec::new() };
+        for _ in 0..SPARSE_ROUNDS {
+            for (t, &i) in free.iter().enumerate() {
+                if t % 16 == 15 && stop.done() {
+                    return None;
+                }
+                // No augmenting path over the listed arcs: one over all arcs (the check below
+                // repairs what arcs outside the lists do to the potentials).
+                if !a.augment_sparse(i, &rows, &mut sp) && !a.augment(i, c) {
+                    return None;
+                }
+            }
+            free.clear();
+            if stop.done() {
+                return None;
+            }
+            // Arcs with a negative reduced cost, by row, and rows whose assigned arc is not tight.
+            let (u, v) = (&a.u, &a.v);
+            let succ = a.successors();
+            let below: Vec<(Vec<(u32, f64)>, bool)> = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let ui = u[i + 1];
+                    let row = &c[i * n..(i + 1) * n];
+                    let neg = row.iter().enumerate().filter(|&(j, &x)| x - ui - v[j + 1] < -tol).map(|(j, &x)| (j as u32, x)).collect();
+                    (neg, row[succ[i]] - ui - v[succ[i] + 1] > tol)
+                })
+                .collect();
+            if below.iter().all(|(neg, slack)| neg.is_empty() && !slack) {
+                return Some(a);
+            }
+            for (i, (extra, slack)) in below.into_iter().enumerate() {
+                if extra.is_empty() && !slack {
+                    continue;
+                }
+                for (j, x) in extra {
+                    if !rows[i].iter().any(|&(y, _)| y == j) {
+                        rows[i].push((j, x));
+                    }
+                }
+                // Lower u_i to the row's cheapest reduced arc (every reduced cost >= 0 again);
+                // the row is freed and augmented again.
+                a.u[i + 1] = rows[i].iter().map(|&(j, x)| x - a.v[j as usize + 1]).fold(f64::INFINITY, f64::min).min(a.u[i + 1]);
+                a.p[succ[i] + 1] = 0;
+                free.push(i + 1);
+            }
+        }
+        // Rounding keeps some reduced cost below zero: the dense solver decides.
+        Self::solve_within(n, c, stop)
+    }
+
+    /// [`Assignment::augment`] over sparse rows (0-based columns), Dijkstra with a binary heap.
+    fn augment_sparse(&mut self, i: usize, rows: &[Vec<(u32, f64)>], sp: &mut Sparse) -> bool {
+        use std::cmp::Reverse;
+        self.p[0] = i;
+        sp.heap.clear();
+        self.reached.clear();
+        let (mut j0, mut dist) = (0usize, 0.0);
+        let found = loop {
+            let i0 = self.p[j0];
+            let base = dist - self.u[i0];
+            for &(j, x) in &rows[i0 - 1] {
+                let j = j as usize + 1;
+                if sp.done[j] {
+                    continue;
+                }
+                let h = base + x - self.v[j];
+                if h < self.minv[j] {
+                    if self.minv[j] == f64::INFINITY {
+                        sp.touched.push(j);
+                    }
+                    self.minv[j] = h;
+                    self.way[j] = j0;
+                    sp.heap.push((Reverse(Key(h)), j));
+                }
+            }
+            // The nearest column not yet reached (stale heap entries skipped).
+            let next = loop {
+                match sp.heap.pop() {
+                    None => break None,
+                    Some((Reverse(Key(h)), j)) if !sp.done[j] && h == self.minv[j] => break Some((h, j)),
+                    Some(_) => {}
+                }
+            };
+            let Some((h, j)) = next else { break false };
+            sp.done[j] = true;
+            j0 = j;
+            dist = h;
+            if self.p[j0] == 0 {
+                break true;
+            }
+            self.reached.push(j0);
+        };
+        if found {
+            self.u[i] += dist;
+            for &j in &self.reached {
+                let d = dist - self.minv[j];
+                self.u[self.p[j]] += d;
+                self.v[j] -= d;
+            }
+            loop {
+                let j1 = self.way[j0];
+                self.p[j0] = self.p[j1];
+                j0 = j1;
+                if j0 == 0 {
+                    break;
+                }
+            }
+        }
+        for &j in &sp.touched {
+            self.minv[j] = f64::INFINITY;
+            sp.done[j] = false;
+        }
+        sp.touched.clear();
+        found
     }
 
     /// Shortest augmenting path from free row `i` (1-based) under the current potentials:
@@ -189,6 +436,35 @@ impl Assignment {
     }
 }
 
+/// Rounds of [`Assignment::solve_sparse_within`] (solve, check every arc) before it hands over
+/// to the dense solver; 2-3 suffice on phase-space grids.
+const SPARSE_ROUNDS: usize = 30;
+
+/// Cheapest arcs into every column that the sparse lists hold.
+const IN_K: usize = 4;
+
+/// Buffers of the sparse augmentations.
+struct Sparse {
+    done: Vec<bool>,
+    heap: std::collections::BinaryHeap<(std::cmp::Reverse<Key>, usize)>,
+    touched: Vec<usize>,
+}
+
+/// A distance ordered by `total_cmp` (distances are finite).
+#[derive(Clone, Copy, PartialEq)]
+struct Key(f64);
+impl Eq for Key {}
+impl PartialOrd for Key {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Key {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
 /// The cycles of a successor array.
 pub fn cycles(succ: &[usize]) -> Vec<Vec<usize>> {
     let mut seen = vec![false; succ.len()];
@@ -207,4 +483,54 @@ pub fn cycles(succ: &[usize]) -> Vec<Vec<usize>> {
         out.push(cyc);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The sparse start reaches the dense optimum, with reduced costs >= 0 on every arc and 0
+    /// on the assigned ones: random integer costs (ties), forbidden arcs, and a zero row and
+    /// column like an open path's dummy node; k = 1-3 forces several check rounds.
+    #[test]
+    fn sparse_start_reaches_the_dense_optimum() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let stop = crate::search::Stop::new();
+        for round in 0..60 {
+            let n = rng.gen_range(2..60);
+            let mut c: Vec<f64> = (0..n * n)
+                .map(|x| if x / n == x % n || rng.gen_bool(0.05) { f64::INFINITY } else { rng.gen_range(1..30) as f64 })
+                .collect();
+            if round % 2 == 0 {
+                // A dummy node: zero arcs in and out.
+                for x in 0..n - 1 {
+                    c[(n - 1) * n + x] = 0.0;
+                    c[x * n + n - 1] = 0.0;
+                }
+            }
+            let dense = Assignment::solve(n, &c);
+            for k in [1, 2, 3, 8] {
+                let sparse = Assignment::solve_sparse_within(n, &c, k, &stop);
+                match (&dense, &sparse) {
+                    (None, None) => {}
+                    (Some(d), Some(s)) => {
+                        assert!((d.cost(&c) - s.cost(&c)).abs() < 1e-9, "n {n} k {k}: {} vs {}", d.cost(&c), s.cost(&c));
+                        let (u, v) = s.duals();
+                        let succ = s.successors();
+                        for i in 0..n {
+                            for j in 0..n {
+                                let r = c[i * n + j] - u[i] - v[j];
+                                assert!(r >= -1e-9, "n {n} k {k}: reduced cost {r} at ({i}, {j})");
+                                if succ[i] == j {
+                                    assert!(r.abs() < 1e-9, "assigned arc not tight");
+                                }
+                            }
+                        }
+                    }
+                    _ => panic!("n {n} k {k}: one solver found an assignment, the other not"),
+                }
+            }
+        }
+    }
 }

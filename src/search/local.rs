@@ -197,16 +197,20 @@ impl Neighbours {
 
     fn by_key(n: usize, k: usize, key: &(dyn Fn(usize, usize) -> f64 + Sync)) -> Neighbours {
         let k = k.min(n.saturating_sub(1));
-        // The k smallest of one row of keys, by key then index.
+        // The k smallest of one row of keys, by key then index: one pass keeping the k best in
+        // order (most keys lose to the k-th at once), ties to the lower index.
         let pick = |row: &[f64], me: usize| {
-            let mut idx: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
-            let cmp = |a: &u32, b: &u32| row[*a as usize].total_cmp(&row[*b as usize]).then(a.cmp(b));
-            if k < idx.len() {
-                idx.select_nth_unstable_by(k, cmp);
-                idx.truncate(k);
+            use std::cmp::Ordering::Greater;
+            let mut top: Vec<(f64, u32)> = Vec::with_capacity(k + 1);
+            for (x, &key) in row.iter().enumerate() {
+                if x == me || (top.len() == k && key.total_cmp(&top[k - 1].0) != std::cmp::Ordering::Less) {
+                    continue;
+                }
+                let at = top.partition_point(|&(t, _)| t.total_cmp(&key) != Greater);
+                top.insert(at, (key, x as u32));
+                top.truncate(k);
             }
-            idx.sort_by(cmp);
-            idx
+            top.into_iter().map(|(_, x)| x).collect::<Vec<u32>>()
         };
         let out = (0..n)
             .into_par_iter()
@@ -512,6 +516,15 @@ struct Ap {
     tight: bool,
 }
 
+/// Arcs per row of the assignment problem's sparse start (plus every column's 4 cheapest).
+const AP_SPARSE_K: usize = 16;
+/// Above this many nodes the assignment problem starts sparse: at 4,097 points it then takes
+/// 0.25-0.4 s rather than 1-2 s, which fits into a 1 s budget (6D N=4 time at 1 s: 2948.2
+/// against 3022.2; the random 4,096 grid: 2896.58 against 3230.56). Below it the dense solver
+/// takes at most a few tenths, and its optimal duals (among several) are the ones every
+/// recorded run used.
+const AP_SPARSE_MIN: usize = 2000;
+
 /// A patched tour within this factor of the assignment bound counts as tight (6D N=3 energy:
 /// 1.005, random 4,096 points: 1.00001; 6D N=3 time: 1.032).
 const TIGHT: f64 = 1.01;
@@ -519,7 +532,11 @@ const TIGHT: f64 = 1.01;
 impl Ap {
     fn solve(m: &CostMatrix, obj: Objective, stop: &Stop) -> Option<Ap> {
         let (big, w) = crate::bound::tour_matrix(m, obj);
-        let sol = Assignment::solve_within(big, &w, stop)?;
+        let sol = if big > AP_SPARSE_MIN {
+            Assignment::solve_sparse_within(big, &w, AP_SPARSE_K, stop)?
+        } else {
+            Assignment::solve_within(big, &w, stop)?
+        };
         let patched = super::patching::patch(m.n(), obj, big, &w, &sol);
         let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
         Some(Ap { w, sol, patched, tight })
@@ -572,7 +589,15 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
             // problem solved, patching is the start that matters (on phase-space grids it is
             // 2-15% below the best NN path) and NN only guards against the rare case where it is
             // not: a few starts do. Without it, NN from every start up to 2,000 points.
-            let k = if ap.is_some() || m.n() > 2000 { 16 } else { m.n() };
+            // Past 2,000 points with the assignment solved, 2 starts: patching is far better
+            // there (6D N=4 time: 2948.6 against 3038.6 for the best of 16 NN paths, which took
+            // 0.3 s).
+            let k = match ap {
+                Some(_) if m.n() > 2000 => 2,
+                Some(_) => 16,
+                None if m.n() > 2000 => 16,
+                None => m.n(),
+            };
             let nn = nearest::best_start(m, obj, opt, k);
             let best = match ap {
                 Some(a) if path::cost(m, obj, &a.patched) < path::cost(m, obj, &nn) => a.patched.clone(),
