@@ -7,7 +7,8 @@
 //!   and the published code's approximate rules.
 //! * [`path_cost`]: the cost of an open path or closed tour in a flat row-major matrix.
 //! * [`enumerate`]: depth-first enumeration of every path with running prefix sums.
-//! * [`nearest`]: the nearest-neighbour row scan with its tie set.
+//! * [`nearest`]: the nearest-neighbour row scan with its tie set, and the k smallest entries of
+//!   a row (candidate lists).
 //! * [`delta`]: O(1) cost deltas of local-search moves on an asymmetric tour.
 //!
 //! ```

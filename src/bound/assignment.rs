@@ -109,16 +109,9 @@ impl Assignment {
         // Row lists: the k cheapest finite arcs, then each column's cheapest arc.
         let mut rows: Vec<Vec<(u32, f64)>> = (0..n)
             .into_par_iter()
-            .map_init(Vec::new, |idx: &mut Vec<u32>, i| {
-                let row = &c[i * n..(i + 1) * n];
-                idx.clear();
-                idx.extend((0..n as u32).filter(|&j| row[j as usize].is_finite()));
-                let cmp = |a: &u32, b: &u32| row[*a as usize].total_cmp(&row[*b as usize]).then(a.cmp(b));
-                if k < idx.len() {
-                    idx.select_nth_unstable_by(k, cmp);
-                    idx.truncate(k);
-                }
-                idx.iter().map(|&j| (j, row[j as usize])).collect()
+            .map_init(Vec::new, |top: &mut Vec<(f64, u32)>, i| {
+                phasetsp_kernels::nearest::smallest_k(&c[i * n..(i + 1) * n], k, usize::MAX, top);
+                top.iter().filter(|(x, _)| x.is_finite()).map(|&(x, j)| (j, x)).collect()
             })
             .collect();
         // One pass over the rows: every column's cheapest arc (into the lists, so that every

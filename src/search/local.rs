@@ -197,19 +197,10 @@ impl Neighbours {
 
     fn by_key(n: usize, k: usize, key: &(dyn Fn(usize, usize) -> f64 + Sync)) -> Neighbours {
         let k = k.min(n.saturating_sub(1));
-        // The k smallest of one row of keys, by key then index: one pass keeping the k best in
-        // order (most keys lose to the k-th at once), ties to the lower index.
+        // The k smallest of one row of keys, by key then index.
         let pick = |row: &[f64], me: usize| {
-            use std::cmp::Ordering::Greater;
-            let mut top: Vec<(f64, u32)> = Vec::with_capacity(k + 1);
-            for (x, &key) in row.iter().enumerate() {
-                if x == me || (top.len() == k && key.total_cmp(&top[k - 1].0) != std::cmp::Ordering::Less) {
-                    continue;
-                }
-                let at = top.partition_point(|&(t, _)| t.total_cmp(&key) != Greater);
-                top.insert(at, (key, x as u32));
-                top.truncate(k);
-            }
+            let mut top = Vec::with_capacity(k + 1);
+            phasetsp_kernels::nearest::smallest_k(row, k, me, &mut top);
             top.into_iter().map(|(_, x)| x).collect::<Vec<u32>>()
         };
         let out = (0..n)
