@@ -51,12 +51,8 @@ impl Assignment {
         // Jonker-Volgenant start): most rows are matched before any augmenting path is searched.
         // A constant row or column (the dummy node of an open path: zeros) would make every
         // reduction zero, so it is left out of them and gets the largest feasible dual last.
-        let constant = |it: &mut dyn Iterator<Item = f64>| {
-            let mut fin = it.filter(|x| x.is_finite());
-            fin.next().is_none_or(|first| fin.all(|x| x == first))
-        };
-        let flat_row: Vec<bool> = (0..n).map(|i| constant(&mut c[i * n..(i + 1) * n].iter().copied())).collect();
-        let flat_col: Vec<bool> = (0..n).map(|j| constant(&mut (0..n).map(|i| c[i * n + j]))).collect();
+        let flat_row: Vec<bool> = (0..n).map(|i| constant(c[i * n..(i + 1) * n].iter().copied())).collect();
+        let flat_col: Vec<bool> = (0..n).map(|j| constant((0..n).map(|i| c[i * n + j]))).collect();
         for j in (0..n).filter(|&j| !flat_col[j]) {
             let v = (0..n).filter(|&i| !flat_row[i]).map(|i| c[i * n + j]).fold(f64::INFINITY, f64::min);
             a.v[j + 1] = if v.is_finite() { v } else { 0.0 };
@@ -95,18 +91,18 @@ impl Assignment {
     }
 
     /// The same optimum from a sparse start: solves on the `k` cheapest arcs of every row (and
-    /// every column's cheapest arc), then checks the reduced cost of every arc, adds the arcs
+    /// the `IN_K` cheapest into every column), then checks the reduced cost of every arc, adds the arcs
     /// below zero, frees the rows whose assigned arc is no longer their cheapest reduced one, and
     /// solves again, until no arc is below zero (within 1e-12 of the largest cost). Where the
     /// optimum uses mostly cheap arcs this takes a few O(n^2) passes instead of O(n^3): 4,097
-    /// points of a 6D grid in about 0.1 s rather than 1-2 s. `None` when `stop` fires first
+    /// points of a 6D grid in 0.25-0.4 s rather than 1-2 s. `None` when `stop` fires first
     /// or no assignment exists.
     pub fn solve_sparse_within(n: usize, c: &[f64], k: usize, stop: &crate::search::Stop) -> Option<Assignment> {
         use rayon::prelude::*;
         let k = k.clamp(1, n);
         let scale = c.iter().filter(|x| x.is_finite()).fold(0.0f64, |a, &b| a.max(b.abs()));
         let tol = 1e-12 * scale.max(1e-300);
-        // Row lists: the k cheapest finite arcs, then each column's cheapest arc.
+        // Row lists: the k cheapest finite arcs, then each column's IN_K cheapest (below).
         let mut rows: Vec<Vec<(u32, f64)>> = (0..n)
             .into_par_iter()
             .map_init(Vec::new, |top: &mut Vec<(f64, u32)>, i| {
@@ -114,16 +110,11 @@ impl Assignment {
                 top.iter().filter(|(x, _)| x.is_finite()).map(|&(x, j)| (j, x)).collect()
             })
             .collect();
-        // One pass over the rows: every column's cheapest arc (into the lists, so that every
-        // column has one), its cheapest from a non-constant row (its reduction), and whether it
-        // is constant. As in `solve_within`, constant rows and columns (an open path's dummy:
+        // One pass over the rows: every column's IN_K cheapest arcs from non-constant rows (into
+        // the lists), the cheapest of them (its reduction), and whether it is constant (or has
+        // no arc at all). As in `solve_within`, constant rows and columns (an open path's dummy:
         // zeros) are left out of the reductions, which they would make all zero.
-        let constant = |it: &mut dyn Iterator<Item = f64>| {
-            let mut fin = it.filter(|x| x.is_finite());
-            fin.next().is_none_or(|first| fin.all(|x| x == first))
-        };
-        let flat_row: Vec<bool> = (0..n).into_par_iter().map(|i| constant(&mut c[i * n..(i + 1) * n].iter().copied())).collect();
-        let mut col_min = vec![(f64::INFINITY, u32::MAX); n];
+        let flat_row: Vec<bool> = (0..n).into_par_iter().map(|i| constant(c[i * n..(i + 1) * n].iter().copied())).collect();
         let mut col_red = vec![f64::INFINITY; n];
         let mut in_best = vec![[(f64::INFINITY, u32::MAX); IN_K]; n];
         let mut col_first = vec![f64::NAN; n];
@@ -132,9 +123,6 @@ impl Assignment {
             for (j, &x) in c[i * n..(i + 1) * n].iter().enumerate() {
                 if !x.is_finite() {
                     continue;
-                }
-                if x < col_min[j].0 {
-                    col_min[j] = (x, i as u32);
                 }
                 if !flat_row[i] && x < col_red[j] {
                     col_red[j] = x;
@@ -155,8 +143,9 @@ impl Assignment {
                 }
             }
         }
-        for (j, &(_, i)) in col_min.iter().enumerate() {
-            if i == u32::MAX {
+        for j in 0..n {
+            if col_first[j].is_nan() {
+                // No arc into column j.
                 return None;
             }
             // Every column's IN_K cheapest arcs from non-constant rows join the lists: an
@@ -205,7 +194,7 @@ impl Assignment {
         // Every arc of the lists has a reduced cost >= 0 now except, possibly, those of rows
         // whose only arcs go to constant columns; lowering u fixes that.
         for (i, r) in rows.iter().enumerate() {
-            let low = r.iter().map(|&(j, x)| x - a.v[j as usize + 1]).fold(f64::INFINITY, f64::min);
+            let low = lowest_reduced(r, &a.v);
             if low < a.u[i + 1] {
                 a.u[i + 1] = low;
                 if let Some(j) = (1..=n).find(|&j| a.p[j] == i + 1) {
@@ -256,7 +245,7 @@ impl Assignment {
                 }
                 // Lower u_i to the row's cheapest reduced arc (every reduced cost >= 0 again);
                 // the row is freed and augmented again.
-                a.u[i + 1] = rows[i].iter().map(|&(j, x)| x - a.v[j as usize + 1]).fold(f64::INFINITY, f64::min).min(a.u[i + 1]);
+                a.u[i + 1] = lowest_reduced(&rows[i], &a.v).min(a.u[i + 1]);
                 a.p[succ[i] + 1] = 0;
                 free.push(i + 1);
             }
@@ -308,20 +297,7 @@ impl Assignment {
             self.reached.push(j0);
         };
         if found {
-            self.u[i] += dist;
-            for &j in &self.reached {
-                let d = dist - self.minv[j];
-                self.u[self.p[j]] += d;
-                self.v[j] -= d;
-            }
-            loop {
-                let j1 = self.way[j0];
-                self.p[j0] = self.p[j1];
-                j0 = j1;
-                if j0 == 0 {
-                    break;
-                }
-            }
+            self.settle(i, j0, dist);
         }
         for &j in &sp.touched {
             self.minv[j] = f64::INFINITY;
@@ -329,6 +305,26 @@ impl Assignment {
         }
         sp.touched.clear();
         found
+    }
+
+    /// Ends an augmentation from row `i` that reached the free column `j0` at distance `dist`:
+    /// every column in `reached` and its row move by the distance still to go after it, then
+    /// the path is flipped along `way`.
+    fn settle(&mut self, i: usize, mut j0: usize, dist: f64) {
+        self.u[i] += dist;
+        for &j in &self.reached {
+            let d = dist - self.minv[j];
+            self.u[self.p[j]] += d;
+            self.v[j] -= d;
+        }
+        loop {
+            let j1 = self.way[j0];
+            self.p[j0] = self.p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
     }
 
     /// Shortest augmenting path from free row `i` (1-based) under the current potentials:
@@ -372,25 +368,11 @@ impl Assignment {
             }
             reached.push(j0);
         };
+        self.reached = reached;
         if found {
-            // Every reached column and its row move by the distance still to go after it.
-            self.u[i] += dist;
-            for &j in &reached {
-                let d = dist - self.minv[j];
-                self.u[self.p[j]] += d;
-                self.v[j] -= d;
-            }
-            loop {
-                let j1 = self.way[j0];
-                self.p[j0] = self.p[j1];
-                j0 = j1;
-                if j0 == 0 {
-                    break;
-                }
-            }
+            self.settle(i, j0, dist);
         }
         self.todo = todo;
-        self.reached = reached;
         found
     }
 
@@ -427,6 +409,17 @@ impl Assignment {
     pub fn cost(&self, c: &[f64]) -> f64 {
         (1..=self.n).map(|j| c[(self.p[j] - 1) * self.n + j - 1]).sum()
     }
+}
+
+/// Whether the finite values of `it` are all equal (an open path's dummy row or column).
+fn constant(it: impl Iterator<Item = f64>) -> bool {
+    let mut fin = it.filter(|x| x.is_finite());
+    fin.next().is_none_or(|first| fin.all(|x| x == first))
+}
+
+/// The smallest `c_ij - v_j` over a sparse row (0-based columns, `v` 1-based).
+fn lowest_reduced(row: &[(u32, f64)], v: &[f64]) -> f64 {
+    row.iter().map(|&(j, x)| x - v[j as usize + 1]).fold(f64::INFINITY, f64::min)
 }
 
 /// Rounds of [`Assignment::solve_sparse_within`] (solve, check every arc) before it hands over
