@@ -12,6 +12,12 @@ pub trait ArcCost: Sync {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    /// Row `i` into `out` (`len()` entries): `out[j] = c(i, j)`, for whole-row scans.
+    fn row(&self, i: usize, out: &mut [f64]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = self.c(i, j);
+        }
+    }
 }
 
 /// A dense `n x n` row-major matrix.
@@ -31,6 +37,9 @@ impl ArcCost for Dense<'_> {
     #[inline(always)]
     fn c(&self, i: usize, j: usize) -> f64 {
         self.c[i * self.n + j]
+    }
+    fn row(&self, i: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.c[i * self.n..(i + 1) * self.n]);
     }
 }
 
@@ -55,6 +64,15 @@ impl ArcCost for WithDummy<'_> {
             0.0
         } else {
             self.c[i * self.n + j]
+        }
+    }
+    fn row(&self, i: usize, out: &mut [f64]) {
+        let n = self.n;
+        if i == n {
+            out.fill(0.0);
+        } else {
+            out[..n].copy_from_slice(&self.c[i * n..(i + 1) * n]);
+            out[n] = 0.0;
         }
     }
 }

@@ -14,6 +14,8 @@
 //! assert_eq!(a.cost(&c), 3.0);
 //! ```
 
+use phasetsp_kernels::nearest::{smallest_k, ColumnsK};
+
 /// A solved assignment with its dual potentials.
 #[derive(Clone, Debug)]
 pub struct Assignment {
@@ -100,57 +102,45 @@ impl Assignment {
     pub fn solve_sparse_within(n: usize, c: &[f64], k: usize, stop: &crate::search::Stop) -> Option<Assignment> {
         use rayon::prelude::*;
         let k = k.clamp(1, n);
-        let scale = c.iter().filter(|x| x.is_finite()).fold(0.0f64, |a, &b| a.max(b.abs()));
-        let tol = 1e-12 * scale.max(1e-300);
-        // Row lists: the k cheapest finite arcs, then each column's IN_K cheapest (below).
-        let mut rows: Vec<Vec<(u32, f64)>> = (0..n)
+        // One pass over the rows, parallel over blocks of them, each row read from memory once
+        // (at 4,097 nodes on one thread: 0.08 s, against 0.2 s for a pass per quantity): its k
+        // cheapest finite arcs (the lists), whether it is constant, its largest finite |c|, and
+        // for every column the IN_K cheapest arcs from non-constant rows and the range of its
+        // finite values. As in `solve_within`, constant rows and columns (an open path's dummy:
+        // zeros) are left out of the reductions, which they would make all zero.
+        let block = n.div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
+        let parts: Vec<RowPass> = (0..n.div_ceil(block))
             .into_par_iter()
-            .map_init(Vec::new, |top: &mut Vec<(f64, u32)>, i| {
-                phasetsp_kernels::nearest::smallest_k(&c[i * n..(i + 1) * n], k, usize::MAX, top);
-                top.iter().filter(|(x, _)| x.is_finite()).map(|&(x, j)| (j, x)).collect()
+            .map(|b| {
+                let mut pass = RowPass::new(n);
+                let mut top = Vec::with_capacity(k + 1);
+                for i in b * block..((b + 1) * block).min(n) {
+                    pass.add(i, &c[i * n..(i + 1) * n], k, &mut top);
+                }
+                pass
             })
             .collect();
-        // One pass over the rows: every column's IN_K cheapest arcs from non-constant rows (into
-        // the lists), the cheapest of them (its reduction), and whether it is constant (or has
-        // no arc at all). As in `solve_within`, constant rows and columns (an open path's dummy:
-        // zeros) are left out of the reductions, which they would make all zero.
-        let flat_row: Vec<bool> = (0..n).into_par_iter().map(|i| constant(c[i * n..(i + 1) * n].iter().copied())).collect();
-        let mut col_red = vec![f64::INFINITY; n];
-        let mut in_best = vec![[(f64::INFINITY, u32::MAX); IN_K]; n];
-        let mut col_first = vec![f64::NAN; n];
-        let mut flat_col = vec![true; n];
-        for i in 0..n {
-            for (j, &x) in c[i * n..(i + 1) * n].iter().enumerate() {
-                if !x.is_finite() {
-                    continue;
-                }
-                if !flat_row[i] && x < col_red[j] {
-                    col_red[j] = x;
-                }
-                let best = &mut in_best[j];
-                if !flat_row[i] && x < best[IN_K - 1].0 {
-                    let mut p = IN_K - 1;
-                    while p > 0 && best[p - 1].0 > x {
-                        best[p] = best[p - 1];
-                        p -= 1;
-                    }
-                    best[p] = (x, i as u32);
-                }
-                if col_first[j].is_nan() {
-                    col_first[j] = x;
-                } else if x != col_first[j] {
-                    flat_col[j] = false;
-                }
-            }
+        let mut all = RowPass::new(n);
+        for part in parts {
+            all.merge(part);
         }
+        let RowPass { mut rows, scale, cols, lo, hi } = all;
+        let tol = 1e-12 * scale.max(1e-300);
+        let mut col_red = vec![f64::INFINITY; n];
+        let mut flat_col = vec![true; n];
         for j in 0..n {
-            if col_first[j].is_nan() {
+            if lo[j] == f64::INFINITY {
                 // No arc into column j.
                 return None;
             }
+            flat_col[j] = lo[j] == hi[j];
             // Every column's IN_K cheapest arcs from non-constant rows join the lists: an
             // augmenting path must be able to reach the columns few rows list.
-            for &(x, r) in in_best[j].iter().filter(|&&(x, _)| x.is_finite()) {
+            let into = cols.column(j);
+            if let Some(&(x, _)) = into.first().filter(|(x, _)| x.is_finite()) {
+                col_red[j] = x;
+            }
+            for &(x, r) in into.iter().filter(|&&(x, _)| x.is_finite()) {
                 let row = &mut rows[r as usize];
                 if !row.iter().any(|&(y, _)| y as usize == j) {
                     row.push((j as u32, x));
@@ -415,6 +405,55 @@ impl Assignment {
 fn constant(it: impl Iterator<Item = f64>) -> bool {
     let mut fin = it.filter(|x| x.is_finite());
     fin.next().is_none_or(|first| fin.all(|x| x == first))
+}
+
+/// What [`Assignment::solve_sparse_within`] reads off the rows of the matrix in one pass: for
+/// a block of consecutive rows, then merged in order.
+struct RowPass {
+    /// Per row: its k cheapest finite arcs `(column, cost)`.
+    rows: Vec<Vec<(u32, f64)>>,
+    /// Largest finite |c|.
+    scale: f64,
+    /// Per column: its `IN_K` cheapest arcs from non-constant rows.
+    cols: ColumnsK,
+    /// Per column: its smallest and largest finite cost (+inf and -inf: none yet).
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl RowPass {
+    fn new(n: usize) -> RowPass {
+        RowPass { rows: Vec::new(), scale: 0.0, cols: ColumnsK::new(n, IN_K), lo: vec![f64::INFINITY; n], hi: vec![f64::NEG_INFINITY; n] }
+    }
+
+    /// Adds row `i`, the next after those added so far.
+    fn add(&mut self, i: usize, row: &[f64], k: usize, top: &mut Vec<(f64, u32)>) {
+        self.scale = row.iter().filter(|x| x.is_finite()).fold(self.scale, |a, &b| a.max(b.abs()));
+        smallest_k(row, k, usize::MAX, top);
+        self.rows.push(top.iter().filter(|(x, _)| x.is_finite()).map(|&(x, j)| (j, x)).collect());
+        if !constant(row.iter().copied()) {
+            self.cols.push_row(i as u32, row, usize::MAX);
+        }
+        for ((lo, hi), &x) in self.lo.iter_mut().zip(self.hi.iter_mut()).zip(row) {
+            if x.is_finite() {
+                *lo = lo.min(x);
+                *hi = hi.max(x);
+            }
+        }
+    }
+
+    /// Appends the rows of `o`, which follow this pass's rows.
+    fn merge(&mut self, o: RowPass) {
+        self.rows.extend(o.rows);
+        self.scale = self.scale.max(o.scale);
+        self.cols.merge(&o.cols);
+        for (a, b) in self.lo.iter_mut().zip(o.lo) {
+            *a = a.min(b);
+        }
+        for (a, b) in self.hi.iter_mut().zip(o.hi) {
+            *a = a.max(b);
+        }
+    }
 }
 
 /// The smallest `c_ij - v_j` over a sparse row (0-based columns, `v` 1-based).

@@ -9,20 +9,18 @@ use crate::path::Objective;
 /// The dense `N x N` cost matrix of the tour problem: the matrix itself (tour) or the matrix
 /// plus a dummy node joined at cost 0 (path); self-loops are `+inf`.
 pub fn tour_matrix(m: &CostMatrix, obj: Objective) -> (usize, Vec<f64>) {
+    use rayon::prelude::*;
     let n = m.n();
     let big_n = if obj == Objective::Path { n + 1 } else { n };
     let mut w = vec![0.0; big_n * big_n];
-    for i in 0..big_n {
-        for j in 0..big_n {
-            w[i * big_n + j] = if i == j {
-                f64::INFINITY
-            } else if i == n || j == n {
-                0.0
-            } else {
-                m.get(i, j)
-            };
+    // Row copies, in parallel (at 4,097 nodes the copy and the first touch of its pages took
+    // 0.08-0.27 s element by element on one thread); the dummy's row and column stay 0.
+    w.par_chunks_mut(big_n).enumerate().for_each(|(i, row)| {
+        if i < n {
+            row[..n].copy_from_slice(&m.data()[i * n..(i + 1) * n]);
         }
-    }
+        row[i] = f64::INFINITY;
+    });
     (big_n, w)
 }
 

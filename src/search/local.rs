@@ -173,14 +173,17 @@ pub struct Neighbours {
 impl Neighbours {
     /// Builds K-lists by cost (parallel over nodes).
     pub fn new<C: ArcCost>(c: &C, k: usize) -> Neighbours {
-        Self::by_key(c.len(), k, &|i, j| c.c(i, j))
+        Self::by_key(c.len(), k, |i, row| c.row(i, row))
     }
 
     /// Builds K-lists by the assignment problem's reduced costs `c_ij - u_i - v_j`: arcs that
     /// the assignment bound finds cheap relative to their endpoints come first (the asymmetric
     /// analogue of LKH's alpha-nearness).
     pub fn reduced<C: ArcCost>(c: &C, k: usize, u: &[f64], v: &[f64]) -> Neighbours {
-        Self::by_key(c.len(), k, &|i, j| c.c(i, j) - u[i] - v[j])
+        Self::by_key(c.len(), k, |i, row| {
+            c.row(i, row);
+            row.iter_mut().zip(v).for_each(|(r, vj)| *r = *r - u[i] - vj);
+        })
     }
 
     /// Appends `o`'s entries missing from each list.
@@ -195,40 +198,39 @@ impl Neighbours {
         self
     }
 
-    fn by_key(n: usize, k: usize, key: &(dyn Fn(usize, usize) -> f64 + Sync)) -> Neighbours {
+    /// The k smallest keys of every row (out) and every column (in), by key then index, from
+    /// one pass over the rows that `fill(i, row)` writes: each row is read once and in order
+    /// (at 4,097 nodes on one thread: 0.48 s for a pass per list type, most of it reading
+    /// columns). Parallel over blocks of rows whose column lists merge into exactly the
+    /// sequential ones, so the lists do not depend on the thread count.
+    fn by_key<F: Fn(usize, &mut [f64]) + Sync>(n: usize, k: usize, fill: F) -> Neighbours {
+        use phasetsp_kernels::nearest::{smallest_k, ColumnsK};
         let k = k.min(n.saturating_sub(1));
-        // The k smallest of one row of keys, by key then index.
-        let pick = |row: &[f64], me: usize| {
-            let mut top = Vec::with_capacity(k + 1);
-            phasetsp_kernels::nearest::smallest_k(row, k, me, &mut top);
-            top.into_iter().map(|(_, x)| x).collect::<Vec<u32>>()
-        };
-        let out = (0..n)
+        let block = n.div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
+        let parts: Vec<(Vec<Vec<u32>>, ColumnsK)> = (0..n.div_ceil(block))
             .into_par_iter()
-            .map_init(
-                || vec![0.0; n],
-                |row, a| {
-                    row.iter_mut().enumerate().for_each(|(x, r)| *r = key(a, x));
-                    pick(row, a)
-                },
-            )
-            .collect();
-        // In-lists read columns: a block of columns at a time, so each row is read in
-        // consecutive runs rather than one stride-n element per key.
-        const BLOCK: usize = 32;
-        let ins = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .flat_map_iter(|blk| {
-                let cols = blk * BLOCK..((blk + 1) * BLOCK).min(n);
-                let mut keys = vec![vec![0.0; n]; cols.len()];
-                for x in 0..n {
-                    for (col, b) in keys.iter_mut().zip(cols.clone()) {
-                        col[x] = key(x, b);
-                    }
-                }
-                keys.into_iter().zip(cols).map(|(col, b)| pick(&col, b)).collect::<Vec<_>>()
+            .map(|b| {
+                let mut row = vec![0.0; n];
+                let mut top = Vec::with_capacity(k + 1);
+                let mut cols = ColumnsK::new(n, k);
+                let out = (b * block..((b + 1) * block).min(n))
+                    .map(|i| {
+                        fill(i, &mut row);
+                        smallest_k(&row, k, i, &mut top);
+                        cols.push_row(i as u32, &row, i);
+                        top.iter().map(|&(_, x)| x).collect()
+                    })
+                    .collect();
+                (out, cols)
             })
             .collect();
+        let mut out = Vec::with_capacity(n);
+        let mut all = ColumnsK::new(n, k);
+        for (o, cols) in parts {
+            out.extend(o);
+            all.merge(&cols);
+        }
+        let ins = (0..n).map(|j| all.column(j).iter().map(|&(_, x)| x).collect()).collect();
         Neighbours { out, ins, prune: false }
     }
 }
@@ -521,16 +523,36 @@ const AP_SPARSE_MIN: usize = 2000;
 const TIGHT: f64 = 1.01;
 
 impl Ap {
-    fn solve(m: &CostMatrix, obj: Objective, stop: &Stop) -> Option<Ap> {
+    /// Solves the assignment problem on `c`'s tour matrix and patches it; beside patching
+    /// (sequential, 0.2-0.3 s at 4,097 nodes) another thread builds the candidate lists, `k`
+    /// per node by reduced cost, and where the bound is loose `LOOSE_EXTRA` by plain cost too
+    /// (on one thread those only when needed).
+    fn solve<C: ArcCost>(m: &CostMatrix, obj: Objective, stop: &Stop, c: &C, k: usize) -> Option<(Ap, Neighbours)> {
         let (big, w) = crate::bound::tour_matrix(m, obj);
         let sol = if big > AP_SPARSE_MIN {
             Assignment::solve_sparse_within(big, &w, AP_SPARSE_K, stop)?
         } else {
             Assignment::solve_within(big, &w, stop)?
         };
-        let patched = super::patching::patch(m.n(), obj, big, &w, &sol);
+        let spare = rayon::current_num_threads() > 1;
+        let (patched, (reduced, plain)) = rayon::join(
+            || super::patching::patch(m.n(), obj, big, &w, &sol),
+            || {
+                let (u, v) = sol.duals();
+                (Neighbours::reduced(c, k, &u, &v), spare.then(|| Neighbours::new(c, LOOSE_EXTRA)))
+            },
+        );
         let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
-        Some(Ap { w, sol, patched, tight })
+        let nb = if tight {
+            reduced
+        } else {
+            // A loose bound's reduced costs mislead on plateaus of tied costs: the plain
+            // cheapest arcs join the lists (6D N=3 time: 699.17 against 699.48 at 1 s, mean
+            // of 4 seeds), and candidates are gain-pruned.
+            let plain = plain.unwrap_or_else(|| Neighbours::new(c, LOOSE_EXTRA));
+            Neighbours { prune: true, ..reduced.union(plain) }
+        };
+        Some((Ap { w, sol, patched, tight }, nb))
     }
 }
 
@@ -547,13 +569,20 @@ fn is_plateau(m: &CostMatrix, ap: Option<&Ap>) -> bool {
     ap.is_some_and(|a| !a.tight) && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
 }
 
+/// Largest loose-bound instance whose odd ILS runs start at random; above it every run starts
+/// from the better of NN and patching. At 4,097 nodes a random start needs seconds of local
+/// search to catch up (6D N=4 time, 2 threads, seeds 1-3: 2948.13, 2947.94, 2947.15 at 1 s
+/// against 2948.38, 2947.94, 2948.13 mixed; 2945.993 on all three at 10 s against 2946.43,
+/// 2945.99, 2945.99).
+pub const MIXED_MAX: usize = 2000;
+
 /// What `Start::Auto` means for ILS: where the assignment bound is loose, even runs start from
-/// the better of NN and patching (and probe it: see `PROBE_PER_NODE`), odd runs at random;
-/// on plateau instances every run at random. There the NN start leads ILS into a trap (6D N=3
-/// time, 1 s, seeds 1-8: 698.961 with every run at random against 699.137 mixed; one thread:
-/// about 699.3 against 699.574). Elsewhere `Nn`.
-fn auto_start(method: Method, ap: Option<&Ap>, plateau: bool) -> Start {
-    if method != Method::Ils || ap.is_none_or(|a| a.tight) {
+/// the better of NN and patching (and probe it: see `PROBE_PER_NODE`), odd runs at random
+/// (up to `MIXED_MAX` points); on plateau instances every run at random. There the NN start
+/// leads ILS into a trap (6D N=3 time, 1 s, seeds 1-8: 698.961 with every run at random
+/// against 699.137 mixed; one thread: about 699.3 against 699.574). Elsewhere `Nn`.
+fn auto_start(method: Method, ap: Option<&Ap>, plateau: bool, n: usize) -> Start {
+    if method != Method::Ils || ap.is_none_or(|a| a.tight) || n > MIXED_MAX {
         Start::Nn
     } else if plateau {
         Start::Random
@@ -607,27 +636,15 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // through patching, a start. Under a deadline it may take at most 60% of what is left
     // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
     // nearest neighbour instead.
-    let ap = if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(0.6)) } else { None };
+    let k = neighbour_k(c.len());
+    let (ap, nb) = match if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(0.6), c, k) } else { None } {
+        Some((a, nb)) => (Some(a), nb),
+        None => (None, Neighbours::new(c, k)),
+    };
     let plateau = method == Method::Ils && is_plateau(m, ap.as_ref());
-    let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau) } else { opt.start.clone() };
+    let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
     let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
-    let k = neighbour_k(c.len());
-    let nb = match &ap {
-        Some(a) => {
-            let (u, v) = a.sol.duals();
-            let reduced = Neighbours::reduced(c, k, &u, &v);
-            if a.tight {
-                reduced
-            } else {
-                // A loose bound's reduced costs mislead on plateaus of tied costs: the plain
-                // cheapest arcs join the lists (6D N=3 time: 699.17 against 699.48 at 1 s, mean
-                // of 4 seeds), and candidates are gain-pruned.
-                Neighbours { prune: true, ..reduced.union(Neighbours::new(c, LOOSE_EXTRA)) }
-            }
-        }
-        None => Neighbours::new(c, k),
-    };
     // Where the bound is tight, every run starts from the best of a series of randomised
     // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
     // 2173.70-2174.70 against 2181.47).
@@ -736,6 +753,32 @@ mod tests {
     use phasetsp_kernels::path_cost::Dense;
     use rand::seq::SliceRandom;
     use rand::{Rng, SeedableRng};
+
+    /// The lists built in one pass over the rows equal a sort of every row and every column by
+    /// (key, index), whatever the thread count (the row blocks' column lists merge exactly).
+    #[test]
+    fn neighbour_lists_match_a_sort_on_any_thread_count() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let n = 37;
+        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..6) as f64 }).collect();
+        let c = Dense { c: &m, n };
+        let sorted = |key: &dyn Fn(usize) -> f64, me: usize, k: usize| {
+            let mut all: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
+            all.sort_by(|&a, &b| key(a as usize).total_cmp(&key(b as usize)).then(a.cmp(&b)));
+            all.truncate(k);
+            all
+        };
+        for k in [1, 5, n] {
+            for threads in [1, 3] {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let nb = pool.install(|| Neighbours::new(&c, k));
+                for v in 0..n {
+                    assert_eq!(nb.out[v], sorted(&|x| m[v * n + x], v, k), "out {v}, k {k}, {threads} threads");
+                    assert_eq!(nb.ins[v], sorted(&|x| m[x * n + v], v, k), "in {v}, k {k}, {threads} threads");
+                }
+            }
+        }
+    }
 
     /// With complete candidate lists, the gain-pruned segment exchange leaves no improving
     /// exchange anywhere: the pruning loses no move (one of its three cases finds each one).
