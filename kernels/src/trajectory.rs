@@ -68,7 +68,28 @@ pub const MAX_AXES: usize = 16;
 #[inline]
 pub fn exact_min_time(p: &[f64], q: &[f64], k: usize, amax: f64) -> f64 {
     debug_assert!(k <= MAX_AXES);
-    let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 2 * MAX_AXES];
+    const NONE: Window = Window { lo: 0.0, hi: 0.0, top: 0.0 };
+    // Up to 3 axes (the 2D and 6D spaces) on a small array: zeroing the full one for every arc
+    // took about a tenth of a 4,096-point matrix build.
+    let u = if k <= 3 {
+        let mut ws = [NONE; 6];
+        fill_windows(p, q, k, amax, &mut ws);
+        largest_feasible(&ws[..2 * k])
+    } else {
+        let mut ws = [NONE; 2 * MAX_AXES];
+        fill_windows(p, q, k, amax, &mut ws);
+        largest_feasible(&ws[..2 * k])
+    };
+    if u.is_infinite() {
+        0.0
+    } else {
+        1.0 / u
+    }
+}
+
+/// The two end-acceleration windows of every axis into `ws[..2 k]`.
+#[inline(always)]
+fn fill_windows(p: &[f64], q: &[f64], k: usize, amax: f64, ws: &mut [Window]) {
     for a in 0..k {
         let dx = q[a] - p[a];
         let (vi, vj) = (p[k + a], q[k + a]);
@@ -78,12 +99,6 @@ pub fn exact_min_time(p: &[f64], q: &[f64], k: usize, amax: f64) -> f64 {
         let c = 6.0 * dx.abs();
         ws[2 * a] = window(c, -2.0 * s * (2.0 * vi + vj), amax);
         ws[2 * a + 1] = window(c, -2.0 * s * (vi + 2.0 * vj), amax);
-    }
-    let u = largest_feasible(&ws[..2 * k]);
-    if u.is_infinite() {
-        0.0
-    } else {
-        1.0 / u
     }
 }
 
