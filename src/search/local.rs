@@ -634,10 +634,13 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     // The assignment problem, where affordable, gives the candidate lists (reduced costs) and,
     // through patching, a start. Under a deadline it may take at most 60% of what is left
-    // (O(n^3): 0.02-0.1 s at 730 points, 1-4 s at 4,097); past that the search starts from
-    // nearest neighbour instead.
+    // (dense, O(n^3): 0.02-0.1 s at 730 points), 80% from the sparse start (0.25-0.45 s at
+    // 4,097 points with the tour matrix: at 60% one 1 s run in six on one thread fell back to
+    // nearest neighbour, 3230.56 against 2896.58 on the random grid); past that the search
+    // starts from nearest neighbour instead.
     let k = neighbour_k(c.len());
-    let (ap, nb) = match if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(0.6), c, k) } else { None } {
+    let share = if c.len() > AP_SPARSE_MIN { 0.8 } else { 0.6 };
+    let (ap, nb) = match if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
