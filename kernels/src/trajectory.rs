@@ -70,7 +70,8 @@ pub fn exact_min_time(p: &[f64], q: &[f64], k: usize, amax: f64) -> f64 {
     debug_assert!(k <= MAX_AXES);
     const NONE: Window = Window { lo: 0.0, hi: 0.0, top: 0.0 };
     // Up to 3 axes (the 2D and 6D spaces) on a small array: zeroing the full one for every arc
-    // took about a tenth of a 4,096-point matrix build.
+    // showed as a memset in profiles (2-3% of a 4,096-point random-grid build; criterion sees
+    // no change beyond its noise).
     let u = if k <= 3 {
         let mut ws = [NONE; 6];
         fill_windows(p, q, k, amax, &mut ws);
