@@ -103,7 +103,7 @@ impl Assignment {
         use rayon::prelude::*;
         let k = k.clamp(1, n);
         // One pass over the rows, parallel over blocks of them, each row read from memory once
-        // (at 4,097 nodes on one thread: 0.08 s, against 0.2 s for a pass per quantity): its k
+        // (at 4,097 nodes on one thread: 0.12-0.16 s, against 0.2 s for a pass per quantity): its k
         // cheapest finite arcs (the lists), whether it is constant, its largest finite |c|, and
         // for every column the IN_K cheapest arcs from non-constant rows and the range of its
         // finite values. As in `solve_within`, constant rows and columns (an open path's dummy:

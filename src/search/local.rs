@@ -200,9 +200,9 @@ impl Neighbours {
 
     /// The k smallest keys of every row (out) and every column (in), by key then index, from
     /// one pass over the rows that `fill(i, row)` writes: each row is read once and in order
-    /// (at 4,097 nodes on one thread: 0.48 s for a pass per list type, most of it reading
-    /// columns). Parallel over blocks of rows whose column lists merge into exactly the
-    /// sequential ones, so the lists do not depend on the thread count.
+    /// (6D N=4 time on one thread, reduced and plain lists: about 0.14 s, against 0.48 s with
+    /// the in-lists read down the columns). Parallel over blocks of rows whose column lists
+    /// merge into exactly the sequential ones, so the lists do not depend on the thread count.
     fn by_key<F: Fn(usize, &mut [f64]) + Sync>(n: usize, k: usize, fill: F) -> Neighbours {
         use phasetsp_kernels::nearest::{smallest_k, ColumnsK};
         let k = k.min(n.saturating_sub(1));
