@@ -186,6 +186,25 @@ impl Neighbours {
         })
     }
 
+    /// Plain-cost K-lists completed by ties: every arc that costs no more than the list's `k`-th
+    /// cheapest, up to `cap` per list (by cost, then index).
+    pub fn tied<C: ArcCost>(c: &C, k: usize, cap: usize) -> Neighbours {
+        let mut nb = Self::new(c, cap.max(k));
+        for (v, list) in nb.out.iter_mut().enumerate() {
+            if let Some(&kth) = list.get(k.max(1) - 1) {
+                let lim = c.c(v, kth as usize);
+                list.retain(|&x| c.c(v, x as usize) <= lim);
+            }
+        }
+        for (v, list) in nb.ins.iter_mut().enumerate() {
+            if let Some(&kth) = list.get(k.max(1) - 1) {
+                let lim = c.c(kth as usize, v);
+                list.retain(|&x| c.c(x as usize, v) <= lim);
+            }
+        }
+        nb
+    }
+
     /// Appends `o`'s entries missing from each list.
     pub fn union(mut self, o: Neighbours) -> Neighbours {
         for (mine, theirs) in self.out.iter_mut().zip(o.out).chain(self.ins.iter_mut().zip(o.ins)) {
@@ -474,6 +493,15 @@ pub const PROBE_PER_NODE: u64 = 2;
 
 /// Plain cheapest arcs added to the reduced-cost lists where the assignment bound is loose.
 pub const LOOSE_EXTRA: usize = 3;
+/// On plateau instances the plain lists also take every arc tied with their `LOOSE_EXTRA`-th,
+/// up to this many: cut by index, the ties left a biased part of each node's equally cheap
+/// arcs out (6D N=3 time has nodes with 2 to 26 arcs tied at their cheapest). There, one
+/// thread, 36,000 kicks, seeds 1-40: 698.694 against 698.892 (cap 30: 698.717, 64: 698.696;
+/// ties with the 2nd: 698.683, the 1st: 698.863, the 4th or 5th: 698.84, 698.74 and slower);
+/// 2 threads, seeds 1-40 at 1 s: 698.518 against 698.625; seeds 1-8 at 10 s: 697.946 against
+/// 698.174, better on every seed. Completing the reduced-cost lists' ties as well: 698.746,
+/// and slower.
+pub const TIED_MAX: usize = 20;
 
 /// Neighbour-list length for `n` nodes.
 pub fn neighbour_k(n: usize) -> usize {
@@ -647,6 +675,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let plateau = method == Method::Ils && is_plateau(m, ap.as_ref());
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
+    let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
     let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
     // Where the bound is tight, every run starts from the best of a series of randomised
     // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
@@ -779,6 +808,33 @@ mod tests {
                     assert_eq!(nb.out[v], sorted(&|x| m[v * n + x], v, k), "out {v}, k {k}, {threads} threads");
                     assert_eq!(nb.ins[v], sorted(&|x| m[x * n + v], v, k), "in {v}, k {k}, {threads} threads");
                 }
+            }
+        }
+    }
+
+    /// Tie-completed lists hold exactly the arcs no dearer than the k-th cheapest, capped
+    /// (lowest index first among ties), and always the plain k-lists themselves.
+    #[test]
+    fn tied_lists_hold_every_arc_tied_with_the_kth() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
+        let n = 30;
+        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..4) as f64 }).collect();
+        let c = Dense { c: &m, n };
+        for (k, cap) in [(1, 5), (3, 8), (3, n)] {
+            let nb = Neighbours::tied(&c, k, cap);
+            let plain = Neighbours::new(&c, k);
+            for v in 0..n {
+                let mut row: Vec<(f64, u32)> = (0..n).filter(|&x| x != v).map(|x| (m[v * n + x], x as u32)).collect();
+                row.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let lim = row[k - 1].0;
+                let want: Vec<u32> = row.iter().filter(|r| r.0 <= lim).take(cap).map(|r| r.1).collect();
+                assert_eq!(nb.out[v], want, "out {v}, k {k}, cap {cap}");
+                assert!(plain.out[v].iter().all(|x| nb.out[v].contains(x)));
+                assert!(plain.ins[v].iter().all(|x| nb.ins[v].contains(x)));
+                let lim_in = plain.ins[v].last().map(|&x| m[x as usize * n + v]).unwrap();
+                assert!(nb.ins[v].iter().all(|&x| m[x as usize * n + v] <= lim_in));
+                let tied = (0..n).filter(|&x| x != v && m[x * n + v] <= lim_in).count();
+                assert_eq!(nb.ins[v].len(), tied.min(cap), "in {v}, k {k}, cap {cap}");
             }
         }
     }
