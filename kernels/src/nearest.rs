@@ -122,12 +122,12 @@ impl ColumnsK {
 
     fn insert(&mut self, j: usize, key: f64, i: u32) {
         use std::cmp::Ordering::Greater;
-        let k = self.k;
-        let len = self.len[j] as usize;
-        let col = &mut self.top[j * k..(j + 1) * k];
         if order_key(key) >= self.limit[j] {
             return;
         }
+        let k = self.k;
+        let len = self.len[j] as usize;
+        let col = &mut self.top[j * k..(j + 1) * k];
         // After every entry of equal value: ties keep the lower row first.
         let at = col[..len].partition_point(|&(t, _)| t.total_cmp(&key) != Greater);
         let end = if len == k { k - 1 } else { len };

@@ -108,23 +108,13 @@ impl Assignment {
         // for every column the IN_K cheapest arcs from non-constant rows and the range of its
         // finite values. As in `solve_within`, constant rows and columns (an open path's dummy:
         // zeros) are left out of the reductions, which they would make all zero.
-        let block = n.div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
-        let parts: Vec<RowPass> = (0..n.div_ceil(block))
-            .into_par_iter()
-            .map(|b| {
-                let mut pass = RowPass::new(n);
-                let mut top = Vec::with_capacity(k + 1);
-                for i in b * block..((b + 1) * block).min(n) {
-                    pass.add(i, &c[i * n..(i + 1) * n], k, &mut top);
-                }
-                pass
-            })
-            .collect();
-        let mut all = RowPass::new(n);
-        for part in parts {
-            all.merge(part);
-        }
-        let RowPass { mut rows, scale, cols, lo, hi } = all;
+        let all = crate::matrix::row_blocks::fold_row_blocks(
+            n,
+            || RowPass::new(n, k),
+            |pass, i| pass.add(i, &c[i * n..(i + 1) * n]),
+            RowPass::merge,
+        );
+        let RowPass { mut rows, scale, cols, lo, hi, .. } = all;
         let tol = 1e-12 * scale.max(1e-300);
         let mut col_red = vec![f64::INFINITY; n];
         let mut flat_col = vec![true; n];
@@ -419,18 +409,29 @@ struct RowPass {
     /// Per column: its smallest and largest finite cost (+inf and -inf: none yet).
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// Arcs per row, and the buffer of their selection.
+    k: usize,
+    top: Vec<(f64, u32)>,
 }
 
 impl RowPass {
-    fn new(n: usize) -> RowPass {
-        RowPass { rows: Vec::new(), scale: 0.0, cols: ColumnsK::new(n, IN_K), lo: vec![f64::INFINITY; n], hi: vec![f64::NEG_INFINITY; n] }
+    fn new(n: usize, k: usize) -> RowPass {
+        RowPass {
+            rows: Vec::new(),
+            scale: 0.0,
+            cols: ColumnsK::new(n, IN_K),
+            lo: vec![f64::INFINITY; n],
+            hi: vec![f64::NEG_INFINITY; n],
+            k,
+            top: Vec::with_capacity(k + 1),
+        }
     }
 
     /// Adds row `i`, the next after those added so far.
-    fn add(&mut self, i: usize, row: &[f64], k: usize, top: &mut Vec<(f64, u32)>) {
+    fn add(&mut self, i: usize, row: &[f64]) {
         self.scale = row.iter().filter(|x| x.is_finite()).fold(self.scale, |a, &b| a.max(b.abs()));
-        smallest_k(row, k, usize::MAX, top);
-        self.rows.push(top.iter().filter(|(x, _)| x.is_finite()).map(|&(x, j)| (j, x)).collect());
+        smallest_k(row, self.k, usize::MAX, &mut self.top);
+        self.rows.push(self.top.iter().filter(|(x, _)| x.is_finite()).map(|&(x, j)| (j, x)).collect());
         if !constant(row.iter().copied()) {
             self.cols.push_row(i as u32, row, usize::MAX);
         }

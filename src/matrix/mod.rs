@@ -3,6 +3,7 @@
 pub mod build;
 pub mod cost_matrix;
 pub mod file;
+pub mod row_blocks;
 pub mod stats;
 
 pub use cost_matrix::{CostMatrix, MatrixMeta};

@@ -225,31 +225,28 @@ impl Neighbours {
     fn by_key<F: Fn(usize, &mut [f64]) + Sync>(n: usize, k: usize, fill: F) -> Neighbours {
         use phasetsp_kernels::nearest::{smallest_k, ColumnsK};
         let k = k.min(n.saturating_sub(1));
-        let block = n.div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
-        let parts: Vec<(Vec<Vec<u32>>, ColumnsK)> = (0..n.div_ceil(block))
-            .into_par_iter()
-            .map(|b| {
-                let mut row = vec![0.0; n];
-                let mut top = Vec::with_capacity(k + 1);
-                let mut cols = ColumnsK::new(n, k);
-                let out = (b * block..((b + 1) * block).min(n))
-                    .map(|i| {
-                        fill(i, &mut row);
-                        smallest_k(&row, k, i, &mut top);
-                        cols.push_row(i as u32, &row, i);
-                        top.iter().map(|&(_, x)| x).collect()
-                    })
-                    .collect();
-                (out, cols)
-            })
-            .collect();
-        let mut out = Vec::with_capacity(n);
-        let mut all = ColumnsK::new(n, k);
-        for (o, cols) in parts {
-            out.extend(o);
-            all.merge(&cols);
+        // Per block: its rows' out-lists, its column lists, and a row and a top-k buffer.
+        struct Block {
+            out: Vec<Vec<u32>>,
+            cols: ColumnsK,
+            row: Vec<f64>,
+            top: Vec<(f64, u32)>,
         }
-        let ins = (0..n).map(|j| all.column(j).iter().map(|&(_, x)| x).collect()).collect();
+        let Block { out, cols, .. } = crate::matrix::row_blocks::fold_row_blocks(
+            n,
+            || Block { out: Vec::new(), cols: ColumnsK::new(n, k), row: vec![0.0; n], top: Vec::with_capacity(k + 1) },
+            |b: &mut Block, i| {
+                fill(i, &mut b.row);
+                smallest_k(&b.row, k, i, &mut b.top);
+                b.cols.push_row(i as u32, &b.row, i);
+                b.out.push(b.top.iter().map(|&(_, x)| x).collect());
+            },
+            |a, b| {
+                a.out.extend(b.out);
+                a.cols.merge(&b.cols);
+            },
+        );
+        let ins = (0..n).map(|j| cols.column(j).iter().map(|&(_, x)| x).collect()).collect();
         Neighbours { out, ins, prune: false }
     }
 }
