@@ -175,6 +175,10 @@ struct SearchArgs {
     /// Kicks per ILS run (reproducible stopping rule instead of the clock).
     #[arg(long)]
     iterations: Option<u64>,
+    /// ils: stop every run as soon as one finds a path at or below this cost (time-to-target
+    /// runs; the JSON then has `target_reached`).
+    #[arg(long, allow_negative_numbers = true)]
+    target: Option<f64>,
     /// Let brute force run above its safe size.
     #[arg(long)]
     force: bool,
@@ -382,6 +386,7 @@ fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Option
         max_memory,
         force: s.force,
         iterations: s.iterations,
+        target: s.target,
         keep_samples: 10_000,
         progress: !s.json && std::io::stderr().is_terminal(),
         stop,

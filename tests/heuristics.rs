@@ -229,3 +229,43 @@ fn improvement_never_worsens_the_given_start() {
         assert!(r.cost <= c0 + 1e-12, "{method:?}");
     }
 }
+
+/// Up to `ILS_PROVE_MAX` free nodes ILS knows the optimum (dynamic programming) and stops
+/// every run there: its result is proven optimal, and a kick count far beyond what the
+/// instance needs is not spent (a run that kicked on would report millions of evaluations).
+/// Above it nothing is claimed.
+#[test]
+fn ils_stops_at_the_optimum_on_small_instances() {
+    use phasetsp::search::local::ILS_PROVE_MAX;
+    for (n, obj) in [(9, Objective::Path), (ILS_PROVE_MAX, Objective::Path), (ILS_PROVE_MAX + 1, Objective::Tour)] {
+        let m = random_matrix(n, 1000, 3);
+        let best = run(&m, obj, Method::Dp, &Options::default()).unwrap().cost;
+        let opt = Options { iterations: Some(1_000_000), runs: Some(2), ..Options::default() };
+        let r = run(&m, obj, Method::Ils, &opt).unwrap();
+        assert!((r.cost - best).abs() < 1e-9, "n = {n}");
+        assert!(r.optimal && r.lower_bound == Some(best), "n = {n}");
+        assert!(r.evaluations < 1_000_000, "n = {n}: {} evaluations", r.evaluations);
+    }
+    let m = random_matrix(ILS_PROVE_MAX + 1, 1000, 3);
+    let r = run(&m, Objective::Path, Method::Ils, &Options { iterations: Some(50), ..Options::default() }).unwrap();
+    assert!(!r.optimal && r.lower_bound.is_none());
+}
+
+/// `target`: every run stops once one reaches it (`target_reached`); a target below every
+/// path leaves the kick count to end the runs.
+#[test]
+fn ils_stops_at_a_reachable_target() {
+    let m = random_matrix(40, 1000, 8);
+    let obj = Objective::Path;
+    let first = run(&m, obj, Method::Ils, &Options { iterations: Some(1), runs: Some(1), ..Options::default() }).unwrap();
+    let opt = Options { iterations: Some(1_000_000), runs: Some(2), target: Some(first.cost), ..Options::default() };
+    let r = run(&m, obj, Method::Ils, &opt).unwrap();
+    assert_eq!(r.target_reached, Some(true));
+    assert!(r.cost <= first.cost + 1e-9);
+    assert!(r.evaluations < 40 * 1_000_000, "{} evaluations: the runs went on", r.evaluations);
+    let opt = Options { iterations: Some(30), runs: Some(2), target: Some(0.0), ..Options::default() };
+    let r = run(&m, obj, Method::Ils, &opt).unwrap();
+    assert_eq!(r.target_reached, Some(false));
+    assert!(!r.optimal);
+    assert!(run(&m, obj, Method::Ils, &Options { target: Some(f64::NAN), ..Options::default() }).is_err());
+}

@@ -78,6 +78,11 @@ pub fn iterate<C: ArcCost>(
     let stop =
         if opt.iterations.is_none() && opt.stop.deadline().is_none() { opt.stop.with_deadline(DEFAULT_SECONDS) } else { opt.stop.clone() };
     let max_iter = opt.iterations.unwrap_or(u64::MAX);
+    // Reached the target: every run of this search stops (the stop's goal flag is theirs).
+    let target = opt.target.unwrap_or(f64::NEG_INFINITY);
+    if t.cost <= target + t.eps() {
+        stop.reach_goal();
+    }
     let mut cur = t.clone();
     let mut best = t.clone();
     let mut queue = VecDeque::new();
@@ -104,6 +109,9 @@ pub fn iterate<C: ArcCost>(
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
+                if t.cost <= target + t.eps() {
+                    stop.reach_goal();
+                }
             }
             continue;
         }
@@ -124,6 +132,9 @@ pub fn iterate<C: ArcCost>(
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
                 stall = 0;
+                if t.cost <= target + t.eps() {
+                    stop.reach_goal();
+                }
             }
         } else {
             t.clone_from(&cur);

@@ -653,9 +653,29 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
     })
 }
 
+/// Most free nodes (a path's points, a tour's but one) on which ILS first solves the problem exactly by dynamic programming
+/// (16 points: a few milliseconds) and stops its runs at the optimum: without it a run on 4 points
+/// kicked for the whole second of its default budget, not knowing it was done.
+pub const ILS_PROVE_MAX: usize = 16;
+
 fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
     let t0 = Instant::now();
     let n = m.n();
+    // Held-Karp's table grows with the free nodes: all of them for a path, n - 1 for a tour.
+    let free = if obj == Objective::Path { n } else { n - 1 };
+    let optimum = if method == Method::Ils && free <= ILS_PROVE_MAX {
+        let exact = super::held_karp::solve(m, obj, &Options { progress: false, ..opt.clone() })?;
+        exact.optimal.then_some(exact.cost)
+    } else {
+        None
+    };
+    // The runs stop at the target or at the optimum, whichever is higher (no run goes below it).
+    let asked = opt.target;
+    let target = match (asked, optimum) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    };
+    let opt = &Options { target, stop: if target.is_some() { opt.stop.with_goal() } else { opt.stop.clone() }, ..opt.clone() };
     let runs = opt.runs.unwrap_or(if method == Method::Ils { rayon::current_num_threads() } else { 1 }).max(1);
     // The assignment problem, where affordable, gives the candidate lists (reduced costs) and,
     // through patching, a start. Under a deadline it may take at most 60% of what is left
@@ -773,6 +793,11 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     res.run_costs = costs;
     res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64);
     res.interrupted = opt.stop.interrupted();
+    if let Some(o) = optimum {
+        res.optimal = best.0 <= o + eps;
+        res.lower_bound = Some(o);
+    }
+    res.target_reached = asked.map(|t| best.0 <= t + eps);
     Ok(res)
 }
 

@@ -133,6 +133,8 @@ pub struct Options {
     pub force: bool,
     /// Kicks per ILS run when no time limit is given (default 20,000 x n / 729 capped).
     pub iterations: Option<u64>,
+    /// ILS: every run stops once one has a path at or below this cost (default none).
+    pub target: Option<f64>,
     /// Keep this many sampled costs for Q-Q plots (default 0).
     pub keep_samples: usize,
     /// Show progress bars (set by the CLI on a terminal without --json).
@@ -155,6 +157,7 @@ impl Default for Options {
             max_memory: None,
             force: false,
             iterations: None,
+            target: None,
             keep_samples: 0,
             progress: false,
             stop: Stop::default(),
@@ -257,6 +260,9 @@ pub struct SearchResult {
     pub evaluations: u64,
     /// Set when the search stopped early (time limit or interrupt).
     pub interrupted: bool,
+    /// Whether the best cost is at or below `Options::target` (ILS with a target).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_reached: Option<bool>,
 }
 
 impl SearchResult {
@@ -281,6 +287,7 @@ impl SearchResult {
             qq: None,
             evaluations: 0,
             interrupted: false,
+            target_reached: None,
         }
     }
 }
@@ -314,6 +321,9 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
             }
             opt.stop = opt.stop.with_deadline(t);
         }
+    }
+    if opt.target.is_some_and(|t| !t.is_finite()) {
+        return Err(Error::invalid("target", "must be a finite cost"));
     }
     if !(opt.tie_tol >= 0.0 && opt.tie_tol.is_finite()) {
         return Err(Error::invalid("tie-tol", "must be finite and >= 0"));

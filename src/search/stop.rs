@@ -1,4 +1,5 @@
-//! Stopping rules shared by every search: a deadline and an interrupt flag (Ctrl-C).
+//! Stopping rules shared by every search: a deadline, an interrupt flag (Ctrl-C), and a goal
+//! flag that a search raises once it has what it came for (ILS at its target cost).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -8,6 +9,7 @@ use std::time::{Duration, Instant};
 #[derive(Clone, Debug, Default)]
 pub struct Stop {
     flag: Arc<AtomicBool>,
+    goal: Option<Arc<AtomicBool>>,
     deadline: Option<Instant>,
 }
 
@@ -18,7 +20,7 @@ impl Stop {
     }
     /// The same flag with a deadline `secs` from now.
     pub fn with_deadline(&self, secs: f64) -> Stop {
-        Stop { flag: self.flag.clone(), deadline: Some(Instant::now() + Duration::from_secs_f64(secs)) }
+        Stop { deadline: Some(Instant::now() + Duration::from_secs_f64(secs)), ..self.clone() }
     }
     /// The same flag with a deadline after `share` of the time left to this one's deadline
     /// (no deadline if this one has none): the budget of one phase of a search.
@@ -26,6 +28,17 @@ impl Stop {
         match self.deadline {
             Some(d) => self.with_deadline(share * d.saturating_duration_since(Instant::now()).as_secs_f64()),
             None => self.clone(),
+        }
+    }
+    /// The same stop with a fresh goal flag of its own, shared by every clone made from it
+    /// (and by its shares), raised by [`Stop::reach_goal`]: one search's runs stop together.
+    pub fn with_goal(&self) -> Stop {
+        Stop { goal: Some(Arc::new(AtomicBool::new(false))), ..self.clone() }
+    }
+    /// Raises the goal flag (nothing without one): every holder is done.
+    pub fn reach_goal(&self) {
+        if let Some(g) = &self.goal {
+            g.store(true, Ordering::Relaxed);
         }
     }
     /// The deadline, if any.
@@ -43,9 +56,11 @@ impl Stop {
     /// True once interrupted or past the deadline.
     #[inline]
     pub fn done(&self) -> bool {
-        self.flag.load(Ordering::Relaxed) || self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.flag.load(Ordering::Relaxed)
+            || self.goal.as_ref().is_some_and(|g| g.load(Ordering::Relaxed))
+            || self.deadline.is_some_and(|d| Instant::now() >= d)
     }
-    /// True once interrupted (not counting the deadline).
+    /// True once interrupted (not counting the deadline or the goal).
     pub fn interrupted(&self) -> bool {
         self.flag.load(Ordering::Relaxed)
     }
@@ -63,4 +78,27 @@ pub fn progress(show: bool, len: u64, what: &str) -> indicatif::ProgressBar {
     );
     pb.set_message(what.to_string());
     pb
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The goal flag stops every clone and share made after `with_goal`, not the stop it came
+    /// from nor a later `with_goal`, and does not count as an interrupt.
+    #[test]
+    fn goal_stops_its_own_clones_only() {
+        let base = Stop::new();
+        let a = base.with_goal();
+        let (b, c) = (a.clone(), a.with_deadline(3600.0).share(0.5));
+        assert!(!b.done() && !c.done());
+        c.reach_goal();
+        assert!(a.done() && b.done() && c.done());
+        assert!(!base.done() && !base.with_goal().done());
+        assert!(!a.interrupted());
+        base.reach_goal();
+        assert!(!base.done());
+        base.interrupt();
+        assert!(a.interrupted() && base.done());
+    }
 }
