@@ -60,6 +60,9 @@ fn solve_json_has_the_documented_keys() {
         assert!(nn["runs"].get(k).is_some(), "missing runs.{k}");
     }
     assert!(nn["ties"].get("max").is_some() && nn["ties"].get("histogram").is_some());
+    let ils = json(&["solve", "--dim", "2", "--n", "5", "--method", "ils", "--iterations", "50", "--target", "1e9", "--json"]);
+    assert_eq!(ils["target_reached"], true);
+    assert!(v.get("target_reached").is_none(), "target_reached only with --target");
     let b = json(&["bound", "--dim", "2", "--n", "3", "--json"]);
     for k in ["assignment", "lagrangian", "lagrangian_steps", "seconds"] {
         assert!(b.get(k).is_some(), "missing {k}");
@@ -115,6 +118,7 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["solve", "--dim", "2", "--n", "4", "--method", "brute"], "safe limit"),
         (&["solve", "--dim", "2", "--n", "5", "--method", "dp", "--max-memory", "64"], "Held-Karp table"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
+        (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--target", "inf"], "target"),
         (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
     ];
