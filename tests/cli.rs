@@ -119,6 +119,7 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["solve", "--dim", "2", "--n", "5", "--method", "dp", "--max-memory", "64"], "Held-Karp table"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--target", "inf"], "target"),
+        (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--target", "9"], "ils only"),
         (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
     ];

@@ -322,8 +322,13 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
             opt.stop = opt.stop.with_deadline(t);
         }
     }
-    if opt.target.is_some_and(|t| !t.is_finite()) {
-        return Err(Error::invalid("target", "must be a finite cost"));
+    if let Some(t) = opt.target {
+        if !t.is_finite() {
+            return Err(Error::invalid("target", format!("{t}: must be a finite cost")));
+        }
+        if method != Method::Ils {
+            return Err(Error::invalid("target", format!("applies to ils only, not {}", method.name())));
+        }
     }
     if !(opt.tie_tol >= 0.0 && opt.tie_tol.is_finite()) {
         return Err(Error::invalid("tie-tol", "must be finite and >= 0"));
