@@ -653,9 +653,10 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
     })
 }
 
-/// Most free nodes (a path's points, a tour's but one) on which ILS first solves the problem exactly by dynamic programming
-/// (16 points: a few milliseconds) and stops its runs at the optimum: without it a run on 4 points
-/// kicked for the whole second of its default budget, not knowing it was done.
+/// Most free nodes (a path's points, a tour's but one) on which ILS first solves the problem
+/// exactly by dynamic programming (16 points: a few milliseconds) and stops its runs at the
+/// optimum: without it a run on 4 points kicked for the whole second of its default budget,
+/// not knowing it was done. The result stays ILS's own path (the optimum is its `lower_bound`).
 pub const ILS_PROVE_MAX: usize = 16;
 
 fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {

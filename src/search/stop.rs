@@ -53,7 +53,7 @@ impl Stop {
     pub fn flag(&self) -> Arc<AtomicBool> {
         self.flag.clone()
     }
-    /// True once interrupted or past the deadline.
+    /// True once interrupted, past the deadline, or the goal reached.
     #[inline]
     pub fn done(&self) -> bool {
         self.flag.load(Ordering::Relaxed)
