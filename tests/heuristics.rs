@@ -263,6 +263,13 @@ fn ils_stops_at_a_reachable_target() {
     assert_eq!(r.target_reached, Some(true));
     assert!(r.cost <= first.cost + 1e-9);
     assert!(r.evaluations < 40 * 1_000_000, "{} evaluations: the runs went on", r.evaluations);
+    // Runs not yet started when the target is reached are left out of the statistics: on one
+    // thread run 0 reaches it (at its first kick, as above) before runs 1-7 start.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let opt = Options { iterations: Some(1_000_000), runs: Some(8), target: Some(first.cost), ..Options::default() };
+    let r = pool.install(|| run(&m, obj, Method::Ils, &opt)).unwrap();
+    assert_eq!(r.target_reached, Some(true));
+    assert_eq!(r.runs.map(|s| s.count), Some(1));
     let opt = Options { iterations: Some(30), runs: Some(2), target: Some(0.0), ..Options::default() };
     let r = run(&m, obj, Method::Ils, &opt).unwrap();
     assert_eq!(r.target_reached, Some(false));

@@ -729,7 +729,12 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let results: Vec<(f64, Vec<u32>, u64, bool)> = init
         .into_par_iter()
         .enumerate()
-        .map(|(r, order)| {
+        .filter_map(|(r, order)| {
+            // A run that would start after the target was reached has nothing to add: it is
+            // left out rather than counted with its unsearched start.
+            if opt.stop.goal_reached() {
+                return None;
+            }
             let wave = (started.fetch_add(1, Ordering::Relaxed) / threads).min(waves - 1);
             let opt = &Options { stop: opt.stop.share(1.0 / (waves - wave) as f64), ..opt.clone() };
             let dive_stop = opt.stop.share(DIVE_SHARE);
@@ -783,7 +788,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
             if obj == Objective::Path {
                 order.remove(0);
             }
-            (path::cost(m, obj, &order), order, evals, stopped)
+            Some((path::cost(m, obj, &order), order, evals, stopped))
         })
         .collect();
     pb.finish_and_clear();

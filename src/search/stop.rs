@@ -41,6 +41,10 @@ impl Stop {
             g.store(true, Ordering::Relaxed);
         }
     }
+    /// True once the goal flag is raised.
+    pub fn goal_reached(&self) -> bool {
+        self.goal.as_ref().is_some_and(|g| g.load(Ordering::Relaxed))
+    }
     /// The deadline, if any.
     pub fn deadline(&self) -> Option<Instant> {
         self.deadline
@@ -56,9 +60,7 @@ impl Stop {
     /// True once interrupted, past the deadline, or the goal reached.
     #[inline]
     pub fn done(&self) -> bool {
-        self.flag.load(Ordering::Relaxed)
-            || self.goal.as_ref().is_some_and(|g| g.load(Ordering::Relaxed))
-            || self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.flag.load(Ordering::Relaxed) || self.goal_reached() || self.deadline.is_some_and(|d| Instant::now() >= d)
     }
     /// True once interrupted (not counting the deadline or the goal).
     pub fn interrupted(&self) -> bool {
@@ -93,11 +95,11 @@ mod tests {
         let (b, c) = (a.clone(), a.with_deadline(3600.0).share(0.5));
         assert!(!b.done() && !c.done());
         c.reach_goal();
-        assert!(a.done() && b.done() && c.done());
+        assert!(a.done() && b.done() && c.done() && a.goal_reached());
         assert!(!base.done() && !base.with_goal().done());
         assert!(!a.interrupted());
         base.reach_goal();
-        assert!(!base.done());
+        assert!(!base.done() && !base.goal_reached());
         base.interrupt();
         assert!(a.interrupted() && base.done());
     }
