@@ -42,6 +42,7 @@ impl Stop {
         }
     }
     /// True once the goal flag is raised.
+    #[inline]
     pub fn goal_reached(&self) -> bool {
         self.goal.as_ref().is_some_and(|g| g.load(Ordering::Relaxed))
     }
