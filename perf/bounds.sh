@@ -8,6 +8,7 @@
 # usage: perf/bounds.sh [--instances 6d3-time,6d3-energy,6d4-time,6d4rand-time] [--steps 400] [--time-limit 600]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. perf/common.sh
 instances=6d3-time,6d3-energy,6d4-time,6d4rand-time steps=400 limit=600
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -17,22 +18,14 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-commit="$(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
+commit=$(commit_id)
 cargo build --release -q
 B=target/release/phasetsp
-out="perf/runs/$(date +%F)-$(hostname -s 2>/dev/null || echo machine)-bounds"
-if [ -e "$out" ]; then k=2; while [ -e "$out-$k" ]; do k=$((k + 1)); done; out="$out-$k"; fi
-mkdir -p "$out"
+out=$(record_dir -bounds)
 csv="$out/bounds.csv"
 echo "instance,instance_id,objective,assignment,lagrangian,lagrangian_steps,seconds" > "$csv"
 for inst in ${instances//,/ }; do
-  case "$inst" in
-    6d3-time) args="--dim 6 --n 3 --cost time" ;;
-    6d3-energy) args="--dim 6 --n 3 --cost energy" ;;
-    6d4-time) args="--dim 6 --n 4 --cost time" ;;
-    6d4rand-time) args="--dim 6 --n 4 --grid random --seed 1 --cost time" ;;
-    *) echo "unknown instance $inst" >&2; exit 2 ;;
-  esac
+  args=$(phase_args "$inst") || { echo "unknown instance $inst" >&2; exit 2; }
   # shellcheck disable=SC2086
   $B bound $args --steps "$steps" --time-limit "$limit" --json | python3 -c "
 import json, sys

@@ -4,12 +4,12 @@
 # their times, and the gap reached where they do not: perf/runs/<date>-<machine>-exact/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. perf/common.sh
 limit=${1:-60}
+commit=$(commit_id)
 cargo build --release -q
 B=target/release/phasetsp
-out="perf/runs/$(date +%F)-$(hostname -s 2>/dev/null || echo machine)-exact"
-if [ -e "$out" ]; then k=2; while [ -e "$out-$k" ]; do k=$((k + 1)); done; out="$out-$k"; fi
-mkdir -p "$out"
+out=$(record_dir -exact)
 csv="$out/raw.csv"
 echo "instance,objective,n,cost,lower_bound,optimal,seconds,known_optimum" > "$csv"
 row() {
@@ -28,7 +28,7 @@ done
   echo "# Exact search record $(basename "$out")"
   echo
   echo "- command: \`perf/exact.sh $limit\` (solve --method bnb --time-limit $limit)"
-  echo "- commit: $(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
+  echo "- commit: $commit"
   echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
   echo
   echo "| instance | n | cost | proven lower bound | optimal | seconds | known optimum |"

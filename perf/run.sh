@@ -8,6 +8,7 @@
 #   (ftv33, ... from tests/data/atsp); default: all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. perf/common.sh
 budgets=1,10,60 seeds=1,2,3 peers=lkh,fasttsp,ortools
 instances=6d3-time,6d3-energy,6d4-time,6d4rand-time,br17,ftv33,ftv35,p43,ftv44,ry48p,ftv55,ftv64,ftv70,kro124p,ftv170,rbg323,rbg443
 while [ $# -gt 0 ]; do
@@ -21,25 +22,17 @@ while [ $# -gt 0 ]; do
 done
 [ -x perf/peers/.venv/bin/python ] || perf/peers/install.sh
 # The commit as built: taken before the build, so edits made during a long run do not show.
-commit="$(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
+commit=$(commit_id)
 cargo build --release -q
 B=target/release/phasetsp
 PY=perf/peers/.venv/bin/python
-out="perf/runs/$(date +%F)-$(hostname -s 2>/dev/null || echo machine)"
-# Never overwrite an earlier record: add a counter.
-if [ -e "$out" ]; then k=2; while [ -e "$out-$k" ]; do k=$((k + 1)); done; out="$out-$k"; fi
+out=$(record_dir "")
 mkdir -p "$out/instances"
 raw="$out/raw.csv"
 echo "instance,objective,solver,budget,seed,cost,seconds,status" > "$raw"
 echo "instance,objective,assignment,lagrangian,seconds" > "$out/bounds.csv"
 for inst in ${instances//,/ }; do
-  case "$inst" in
-    6d3-time) args="--dim 6 --n 3 --cost time"; obj=path ;;
-    6d3-energy) args="--dim 6 --n 3 --cost energy"; obj=path ;;
-    6d4-time) args="--dim 6 --n 4 --cost time"; obj=path ;;
-    6d4rand-time) args="--dim 6 --n 4 --grid random --seed 1 --cost time"; obj=path ;;
-    *) args=""; obj=tour ;;
-  esac
+  if args=$(phase_args "$inst"); then obj=path; else args=""; obj=tour; fi
   f="$out/instances/$inst.atsp"
   if [ -n "$args" ]; then $B matrix $args --tsplib-out "$f"; else cp "tests/data/atsp/$inst.atsp" "$f"; fi
   $B bound --tsplib "$f" --objective $obj --json | $PY -c "import json,sys; b=json.load(sys.stdin); print('$inst,$obj,%r,%r,%.3f' % (b['assignment'], b['lagrangian'], b['seconds']))" >> "$out/bounds.csv"

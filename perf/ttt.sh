@@ -7,6 +7,7 @@
 #   instance: 6d3-time, 6d3-energy, 6d4-time, 6d4rand-time or a TSPLIB name from tests/data/atsp.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. perf/common.sh
 inst=6d3-time target=697.957 limit=60 seeds=1,2,3 threads=2
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -18,19 +19,11 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-commit="$(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
+commit=$(commit_id)
 cargo build --release -q
 B=target/release/phasetsp
-case "$inst" in
-  6d3-time) args="--dim 6 --n 3 --cost time" ;;
-  6d3-energy) args="--dim 6 --n 3 --cost energy" ;;
-  6d4-time) args="--dim 6 --n 4 --cost time" ;;
-  6d4rand-time) args="--dim 6 --n 4 --grid random --seed 1 --cost time" ;;
-  *) args="--tsplib tests/data/atsp/$inst.atsp" ;;
-esac
-out="perf/runs/$(date +%F)-$(hostname -s 2>/dev/null || echo machine)-ttt"
-if [ -e "$out" ]; then k=2; while [ -e "$out-$k" ]; do k=$((k + 1)); done; out="$out-$k"; fi
-mkdir -p "$out"
+args=$(phase_args "$inst") || args="--tsplib tests/data/atsp/$inst.atsp"
+out=$(record_dir -ttt)
 raw="$out/raw.csv"
 echo "instance,target,limit,threads,seed,cost,seconds,reached" > "$raw"
 for s in ${seeds//,/ }; do

@@ -78,11 +78,7 @@ pub fn iterate<C: ArcCost>(
     let stop =
         if opt.iterations.is_none() && opt.stop.deadline().is_none() { opt.stop.with_deadline(DEFAULT_SECONDS) } else { opt.stop.clone() };
     let max_iter = opt.iterations.unwrap_or(u64::MAX);
-    // Reached the target: every run of this search stops (the stop's goal flag is theirs).
     let target = opt.target.unwrap_or(f64::NEG_INFINITY);
-    if t.cost <= target + t.eps() {
-        stop.reach_goal();
-    }
     let mut cur = t.clone();
     let mut best = t.clone();
     let mut queue = VecDeque::new();
@@ -94,8 +90,12 @@ pub fn iterate<C: ArcCost>(
     let mut stall = 0u64;
     let mut escapes = 0u64;
     let stall_limit = stall_per_node * n as u64;
-    while it < max_iter {
-        if stop.done() {
+    loop {
+        // At the target every run of this search stops (the stop's goal flag is theirs).
+        if best.cost <= target + t.eps() {
+            stop.reach_goal();
+        }
+        if it >= max_iter || stop.done() {
             break;
         }
         it += 1;
@@ -109,9 +109,6 @@ pub fn iterate<C: ArcCost>(
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
-                if t.cost <= target + t.eps() {
-                    stop.reach_goal();
-                }
             }
             continue;
         }
@@ -132,9 +129,6 @@ pub fn iterate<C: ArcCost>(
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
                 stall = 0;
-                if t.cost <= target + t.eps() {
-                    stop.reach_goal();
-                }
             }
         } else {
             t.clone_from(&cur);
