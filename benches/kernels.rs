@@ -8,9 +8,10 @@ use phasetsp::matrix::build::{build, build_both};
 use phasetsp::path::Objective;
 use phasetsp::search::{nearest, run, Method, Options};
 use phasetsp::space::{GridKind, Points};
+use phasetsp_kernels::classed::Classed;
 use phasetsp_kernels::delta::{self, Prefix};
 use phasetsp_kernels::enumerate::enumerate;
-use phasetsp_kernels::path_cost::{path_cost, Dense};
+use phasetsp_kernels::path_cost::{path_cost, ArcCost, Dense};
 use std::hint::black_box;
 
 fn spec(model: Model, cost: CostKind) -> CostSpec {
@@ -95,6 +96,25 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("swap_segments", |b| {
         b.iter(|| (1..1001).map(|k| delta::swap_segments(&dense, &w, &pre, k % 300, 300 + k % 100, 500 + k % 200)).sum::<f64>())
     });
+    g.finish();
+
+    // Random arc reads, each index depending on the last value read (local search's reads
+    // wait on each other): f64 matrix against byte indices.
+    let classed = Classed::new(&dense).unwrap();
+    let reads = |c: &dyn Fn(usize, usize) -> f64| {
+        let (mut s, mut sum) = (0x2545_F491_4F6C_DD1Du64, 0.0);
+        for _ in 0..4096 {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let v = c((s >> 33) as usize % n, (s >> 13) as usize % n);
+            s ^= v.to_bits();
+            sum += v;
+        }
+        sum
+    };
+    let mut g = c.benchmark_group("arc_lookup");
+    g.throughput(Throughput::Elements(4096));
+    g.bench_function("dense_f64", |b| b.iter(|| reads(&|i, j| dense.c(i, j))));
+    g.bench_function("classed_u8", |b| b.iter(|| reads(&|i, j| classed.c(i, j))));
     g.finish();
 
     let sixteen = build(&Points::grid(2, 4, GridKind::Rect, 0, None).unwrap(), &spec(Model::Exact, CostKind::Time), None).unwrap();

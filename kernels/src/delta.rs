@@ -20,6 +20,9 @@ pub struct Prefix {
     pub arc: Vec<f64>,
     /// Range updates since the last recompute (their offsets add rounding).
     updates: u32,
+    /// Keep only `arc` (no sums): for searches without reversals, whose repairs then cost
+    /// the changed range alone instead of also shifting the sums after it.
+    arcs_only: bool,
 }
 
 /// Range updates between recomputes of the walk's tail, where the offsets accumulate (each
@@ -27,18 +30,29 @@ pub struct Prefix {
 const UPDATES_PER_REBUILD: u32 = 256;
 
 impl Prefix {
+    /// Arc costs only, no prefix sums: [`Prefix::reversal_gain`] (and so the deltas of
+    /// reversals) must not be asked of it.
+    pub fn arcs_only() -> Prefix {
+        Prefix { arcs_only: true, ..Prefix::default() }
+    }
+    /// Whether this keeps the prefix sums.
+    pub fn has_sums(&self) -> bool {
+        !self.arcs_only
+    }
     /// Recomputes everything for `w`.
     pub fn build<C: ArcCost>(&mut self, c: &C, w: &[u32]) {
         self.fwd.clear();
         self.bwd.clear();
         self.arc.clear();
-        self.fwd.push(0.0);
-        self.bwd.push(0.0);
+        if !self.arcs_only {
+            self.fwd.push(0.0);
+            self.bwd.push(0.0);
+        }
         self.extend(c, w, 0);
     }
     /// Recomputes from position `p` on, where `w[..=p]` is unchanged since the last build.
     pub fn rebuild_from<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize) {
-        if p + 1 > self.fwd.len() || self.arc.len() + 1 != w.len() {
+        if p > self.arc.len() || self.arc.len() + 1 != w.len() {
             return self.build(c, w);
         }
         self.fwd.truncate(p + 1);
@@ -57,6 +71,12 @@ impl Prefix {
         if lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() || self.updates >= UPDATES_PER_REBUILD {
             self.updates = 0;
             return self.rebuild_from(c, w, lo.saturating_sub(1));
+        }
+        if self.arcs_only {
+            for p in lo - 1..=hi {
+                self.arc[p] = c.c(w[p] as usize, w[p + 1] as usize);
+            }
+            return;
         }
         self.updates += 1;
         let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
@@ -79,6 +99,10 @@ impl Prefix {
         }
     }
     fn extend<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize) {
+        if self.arcs_only {
+            self.arc.extend(w[p..].windows(2).map(|q| c.c(q[0] as usize, q[1] as usize)));
+            return;
+        }
         let (mut f, mut b) = (self.fwd[p], self.bwd[p]);
         for q in w[p..].windows(2) {
             let a = c.c(q[0] as usize, q[1] as usize);
@@ -89,9 +113,34 @@ impl Prefix {
             self.bwd.push(b);
         }
     }
+    /// Arcs-only update after the blocks `w[i+1..=j]` and `w[j+1..=k]` were exchanged (`w`
+    /// already changed): the arcs inside the blocks move with them, so only the three joins
+    /// are read from the matrix.
+    pub fn exchange_blocks<C: ArcCost>(&mut self, c: &C, w: &[u32], i: usize, j: usize, k: usize) {
+        debug_assert!(self.arcs_only, "block exchange update asked of a prefix with sums");
+        self.arc[i + 1..=k].rotate_left(j - i);
+        for p in [i, i + k - j, k] {
+            self.arc[p] = c.c(w[p] as usize, w[p + 1] as usize);
+        }
+    }
+    /// Arcs-only update after `w[p]` and `w[q]` were exchanged (`1 <= p < q <= len-2`).
+    pub fn exchange_points<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize, q: usize) {
+        debug_assert!(self.arcs_only, "point exchange update asked of a prefix with sums");
+        for r in [p - 1, p, q - 1, q] {
+            self.arc[r] = c.c(w[r] as usize, w[r + 1] as usize);
+        }
+    }
+    /// The walk's cost.
+    pub fn total(&self) -> f64 {
+        match self.fwd.last() {
+            Some(&f) => f,
+            None => self.arc.iter().sum(),
+        }
+    }
     /// Cost of `w[i..=j]` walked backwards minus walked forwards.
     #[inline(always)]
     pub fn reversal_gain(&self, i: usize, j: usize) -> f64 {
+        debug_assert!(!self.arcs_only, "reversal asked of an arcs-only prefix");
         (self.bwd[j] - self.bwd[i]) - (self.fwd[j] - self.fwd[i])
     }
 }
@@ -166,7 +215,10 @@ mod tests {
         full.build(&c, &v);
         assert_eq!((&part.fwd, &part.bwd, &part.arc), (&full.fwd, &full.bwd, &full.arc));
         // So does a range update, up to rounding, over many changes of random ranges.
+        // An arcs-only prefix keeps the same arcs and no sums.
         let mut part = pre.clone();
+        let mut lean = Prefix::arcs_only();
+        lean.build(&c, &w);
         let mut v = w.clone();
         let mut s = 12345u64;
         for _ in 0..1000 {
@@ -175,14 +227,44 @@ mod tests {
             let hi = lo + (s >> 17) as usize % (n - lo);
             v[lo..=hi].reverse();
             part.update_range(&c, &v, lo, hi);
+            lean.update_range(&c, &v, lo, hi);
             full.build(&c, &v);
             assert_eq!(part.arc, full.arc);
+            assert_eq!(lean.arc, full.arc);
+            assert!(lean.fwd.is_empty() && lean.bwd.is_empty() && !lean.has_sums());
             for (x, y) in part.fwd.iter().zip(&full.fwd).chain(part.bwd.iter().zip(&full.bwd)) {
                 assert!((x - y).abs() < 1e-9, "{x} vs {y}");
             }
         }
+        // The moves without reversal need only the arcs, which their updates keep.
+        let mut lean = Prefix::arcs_only();
+        lean.build(&c, &w);
+        for i in 0..len - 3 {
+            for j in i + 1..len - 2 {
+                for k in j + 1..len - 1 {
+                    let mut v = w.clone();
+                    v[i + 1..=k].rotate_left(j - i);
+                    let mut moved = lean.clone();
+                    moved.exchange_blocks(&c, &v, i, j, k);
+                    full.build(&c, &v);
+                    assert_eq!(moved.arc, full.arc, "block exchange {i} {j} {k}");
+                    if i >= 1 {
+                        let mut v = w.clone();
+                        v.swap(i, k);
+                        let mut moved = lean.clone();
+                        moved.exchange_points(&c, &v, i, k);
+                        full.build(&c, &v);
+                        assert_eq!(moved.arc, full.arc, "point exchange {i} {k}");
+                    }
+                }
+            }
+        }
         for i in 1..len - 1 {
             for j in i + 1..len - 1 {
+                assert_eq!(exchange(&c, &w, &lean, i, j), exchange(&c, &w, &pre, i, j));
+                for k in j + 1..len - 1 {
+                    assert_eq!(swap_segments(&c, &w, &lean, i, j, k), swap_segments(&c, &w, &pre, i, j, k));
+                }
                 let mut v = w.clone();
                 v[i..=j].reverse();
                 let d = two_opt(&c, &w, &pre, i, j);

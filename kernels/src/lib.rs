@@ -10,6 +10,8 @@
 //! * [`nearest`]: the nearest-neighbour row scan with its tie set, and the k smallest entries of
 //!   a row (candidate lists).
 //! * [`delta`]: O(1) cost deltas of local-search moves on an asymmetric tour.
+//! * [`classed`]: costs of few distinct values as one byte per arc (the same values, in an
+//!   eighth of the memory).
 //!
 //! ```
 //! use phasetsp_kernels::trajectory::exact_arc;
@@ -21,6 +23,7 @@
 // Index loops over several parallel arrays read better than zipped iterators in numeric code.
 #![allow(clippy::needless_range_loop)]
 
+pub mod classed;
 pub mod delta;
 pub mod enumerate;
 pub mod nearest;

@@ -104,7 +104,7 @@ pub fn iterate<C: ArcCost>(
             stall = 0;
             t.w[1..=last].shuffle(&mut rng);
             t.reindex(0, last);
-            t.cost = t.pre.fwd[last + 1];
+            t.cost = t.pre.total();
             applied += local_search(t, nb, moves, &stop);
             cur.clone_from(t);
             if t.cost < best.cost - t.eps() {

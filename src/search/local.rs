@@ -10,6 +10,7 @@ use crate::bound::assignment::Assignment;
 use crate::error::Result;
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
+use phasetsp_kernels::classed::Classed;
 use phasetsp_kernels::delta::{self, Prefix};
 use phasetsp_kernels::path_cost::{walk_cost, ArcCost, Dense, WithDummy};
 use rayon::prelude::*;
@@ -97,6 +98,13 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         t.cost = walk_cost(c, &t.w);
         t
     }
+    /// The same walk with only its arc costs kept (no prefix sums): for move sets without
+    /// reversals ([`MoveSet::reverses`]), where each repair then costs its own range only.
+    pub fn without_sums(mut self) -> Self {
+        self.pre = Prefix::arcs_only();
+        self.pre.build(self.c, &self.w);
+        self
+    }
     /// Improvement threshold (relative to the matrix scale).
     #[inline(always)]
     pub fn eps(&self) -> f64 {
@@ -114,7 +122,23 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     /// positions and prefix sums; the cost is the caller's (it knows the delta).
     pub fn exchange_blocks(&mut self, i: usize, j: usize, k: usize) {
         self.w[i + 1..=k].rotate_left(j - i);
-        self.reindex(i + 1, k);
+        if self.pre.has_sums() {
+            return self.reindex(i + 1, k);
+        }
+        for p in i + 1..=k {
+            self.pos[self.w[p] as usize] = p as u32;
+        }
+        self.pre.exchange_blocks(self.c, &self.w, i, j, k);
+    }
+    /// Exchanges the points at positions `p < q`, refreshing positions and prefix sums.
+    pub fn exchange_points(&mut self, p: usize, q: usize) {
+        self.w.swap(p, q);
+        if self.pre.has_sums() {
+            return self.reindex(p, q);
+        }
+        self.pos[self.w[p] as usize] = p as u32;
+        self.pos[self.w[q] as usize] = q as u32;
+        self.pre.exchange_points(self.c, &self.w, p, q);
     }
     /// Delta of a move.
     pub fn delta(&self, m: Move) -> f64 {
@@ -139,10 +163,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
             Move::Reverse { i, j } => two_opt::apply(self, i, j),
             Move::Segment { i, j, k, rev } => or_opt::apply(self, i, j, k, rev),
             Move::Swap { i, j, k } => self.exchange_blocks(i, j, k),
-            Move::Exchange { p, q } => {
-                self.w.swap(p, q);
-                self.reindex(p, q);
-            }
+            Move::Exchange { p, q } => self.exchange_points(p, q),
         }
         self.cost += d;
         debug_assert!(
@@ -263,16 +284,23 @@ pub struct MoveSet {
 }
 
 impl MoveSet {
+    /// Whether some move reverses a segment (and so needs the prefix sums).
+    pub fn reverses(&self) -> bool {
+        self.two_opt || self.or_opt
+    }
     /// Every move.
     pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true };
-    /// ILS's moves on plateau instances: all but Or-opt, whose unreversed insertions are
-    /// segment exchanges (found from the exchange's cuts). It took 43% of the evaluation time:
-    /// without it ILS makes about twice the kicks per second, and on 6D N=3 time (2 threads,
-    /// seeds 1-48) reaches 698.67 at 1 s against 698.83 (seeds 1-12 at 10 s: 698.103 against
-    /// 698.165). Not everywhere: on 6D N=4 time at 10 s its reversed insertions count (seeds
-    /// 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05, 2946.10,
-    /// 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
-    pub const PLATEAU: MoveSet = MoveSet { two_opt: true, or_opt: false, swap: true };
+    /// ILS's moves on plateau instances: segment and point exchange only. Or-opt's unreversed
+    /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
+    /// evaluation time: without it ILS makes about twice the kicks per second (6D N=3 time, 2
+    /// threads, seeds 1-48: 698.67 at 1 s against 698.83). Reversals rarely pay where the
+    /// reversed arcs cost differently (phase space: a reversed trajectory runs with negated
+    /// velocities), and without them the tour keeps no prefix sums ([`Tour::without_sums`]):
+    /// seeds 1-40 at 1 s, 698.51 against 698.74 with 2-opt; seeds 1-8 at 10 s, 697.97 against
+    /// 698.03. Not everywhere: on 6D N=4 time at 10 s Or-opt's reversed insertions count
+    /// (seeds 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05,
+    /// 2946.10, 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
+    pub const PLATEAU: MoveSet = MoveSet { two_opt: false, or_opt: false, swap: true };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -515,10 +543,26 @@ pub fn eps_for(m: &CostMatrix) -> f64 {
 }
 
 /// Runs 2-opt, Or-opt or ILS on `m` (for open paths through the dummy node).
+///
+/// Where the costs take at most 256 distinct values (time on rectangular grids) the search
+/// reads them as byte indices ([`Classed`]): the same values bit for bit, and the same results,
+/// from a matrix an eighth the size (one thread, the same kicks, alternating runs: 6D N=3 time
+/// 200,000 kicks in 3.2-4.1 s against 3.7-4.4 s; 6D N=4 time 30,000 in 4.6-4.8 s against
+/// 6.2-6.6 s).
 pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
-    match obj {
-        Objective::Path => solve_with(m, &WithDummy { c: m.data(), n: m.n() }, obj, method, opt),
-        Objective::Tour => solve_with(m, &Dense { c: m.data(), n: m.n() }, obj, method, opt),
+    let (dummy, dense) = (WithDummy { c: m.data(), n: m.n() }, Dense { c: m.data(), n: m.n() });
+    let classed = if std::env::var("NOCL").is_ok() {
+        None
+    } else {
+        match obj {
+            Objective::Path => Classed::new(&dummy),
+            Objective::Tour => Classed::new(&dense),
+        }
+    };
+    match (obj, classed) {
+        (_, Some(k)) => solve_with(m, &k, obj, method, opt),
+        (Objective::Path, None) => solve_with(m, &dummy, obj, method, opt),
+        (Objective::Tour, None) => solve_with(m, &dense, obj, method, opt),
     }
 }
 
@@ -726,6 +770,14 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let threads = rayon::current_num_threads().max(1);
     let waves = runs.div_ceil(threads);
     let started = AtomicUsize::new(0);
+    let tour = |w: Vec<u32>| {
+        let t = Tour::new(c, &w, eps);
+        if moves.reverses() {
+            t
+        } else {
+            t.without_sums()
+        }
+    };
     let results: Vec<(f64, Vec<u32>, u64, bool)> = init
         .into_par_iter()
         .enumerate()
@@ -746,7 +798,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 }
                 None => order,
             };
-            let mut t = Tour::new(c, &walk(order), eps);
+            let mut t = tour(walk(order));
             let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
             let mut stopped = false;
             let mut fallback = None;
@@ -768,7 +820,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 ils_opt.iterations = opt.iterations.map(|k| k.saturating_sub(kicks));
                 if t.cost >= first - eps && !stopped && ils_opt.iterations != Some(0) {
                     let order = sample::random_order(n, opt.seed, (runs + r) as u64);
-                    fallback = Some(std::mem::replace(&mut t, Tour::new(c, &walk(order), eps)));
+                    fallback = Some(std::mem::replace(&mut t, tour(walk(order))));
                     evals += local_search(&mut t, &nb, moves, &opt.stop);
                 }
             }
@@ -863,6 +915,33 @@ mod tests {
                 assert!(nb.ins[v].iter().all(|&x| m[x as usize * n + v] <= lim_in));
                 let tied = (0..n).filter(|&x| x != v && m[x * n + v] <= lim_in).count();
                 assert_eq!(nb.ins[v].len(), tied.min(cap), "in {v}, k {k}, cap {cap}");
+            }
+        }
+    }
+
+    /// A tour without prefix sums takes the same moves to the same local optimum as one with
+    /// them (the exchanges read only the arcs), and its tracked cost and arcs stay exact.
+    #[test]
+    fn tours_without_sums_search_alike() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(6);
+        let n = 40;
+        for _ in 0..10 {
+            let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..10) as f64 }).collect();
+            let c = Dense { c: &m, n };
+            let nb = Neighbours::new(&c, 8);
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            order.shuffle(&mut rng);
+            let mut full = Tour::new(&c, &order, 1e-9);
+            let mut lean = Tour::new(&c, &order, 1e-9).without_sums();
+            assert!(!MoveSet::PLATEAU.reverses() && !lean.pre.has_sums());
+            let a = local_search(&mut full, &nb, MoveSet::PLATEAU, &Stop::new());
+            let b = local_search(&mut lean, &nb, MoveSet::PLATEAU, &Stop::new());
+            assert!(a > 0);
+            assert_eq!((a, &full.w, full.cost), (b, &lean.w, lean.cost));
+            assert_eq!(lean.pre.arc, full.pre.arc);
+            assert!((lean.cost - walk_cost(&c, &lean.w)).abs() < 1e-9);
+            for (p, &v) in lean.w[..n].iter().enumerate() {
+                assert_eq!(lean.pos[v as usize] as usize, p);
             }
         }
     }

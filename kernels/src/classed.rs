@@ -1,0 +1,104 @@
+//! Costs that take few distinct values, stored as one byte per arc.
+//!
+//! A rectangular-grid time matrix takes a dozen distinct values (6D N=3: 12). Stored as an
+//! index into a table of those values it returns the very same `f64`s, bit for bit, from an
+//! eighth of the memory: 533 KB for 730 nodes, which stays in a core's L2 cache where the
+//! 4.3 MB of `f64`s does not, and local search reads it at random.
+//!
+//! ```
+//! use phasetsp_kernels::classed::Classed;
+//! use phasetsp_kernels::path_cost::{ArcCost, Dense};
+//! let m = [0.0, 1.5, 2.0, 1.5, 0.0, 1.5, 2.0, 1.5, 0.0];
+//! let d = Dense { c: &m, n: 3 };
+//! let k = Classed::new(&d).unwrap();
+//! assert_eq!(k.values().len(), 3);
+//! assert_eq!(k.c(0, 2).to_bits(), d.c(0, 2).to_bits());
+//! ```
+
+use crate::path_cost::ArcCost;
+
+/// Most distinct values a [`Classed`] matrix holds (one byte per index).
+pub const MAX_VALUES: usize = 256;
+
+/// A dense matrix as byte indices into a table of its distinct values.
+#[derive(Clone, Debug)]
+pub struct Classed {
+    idx: Vec<u8>,
+    values: Vec<f64>,
+    n: usize,
+}
+
+impl Classed {
+    /// The same costs as `c` (dummy node included, if it has one); `None` when they take more
+    /// than [`MAX_VALUES`] distinct values (compared bit for bit, so `0.0` and `-0.0` differ).
+    pub fn new<C: ArcCost>(c: &C) -> Option<Classed> {
+        let n = c.len();
+        let mut values: Vec<f64> = Vec::new();
+        let mut idx = Vec::with_capacity(n * n);
+        let mut row = vec![0.0; n];
+        // Runs of equal entries are common: the last hit is checked first.
+        let mut last = 0usize;
+        for i in 0..n {
+            c.row(i, &mut row);
+            for &v in &row {
+                let b = v.to_bits();
+                let k = if values.get(last).is_some_and(|x| x.to_bits() == b) {
+                    last
+                } else if let Some(k) = values.iter().position(|x| x.to_bits() == b) {
+                    k
+                } else if values.len() < MAX_VALUES {
+                    values.push(v);
+                    values.len() - 1
+                } else {
+                    return None;
+                };
+                last = k;
+                idx.push(k as u8);
+            }
+        }
+        Some(Classed { idx, values, n })
+    }
+    /// The distinct values, in order of first appearance.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+}
+
+impl ArcCost for Classed {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.n
+    }
+    #[inline(always)]
+    fn c(&self, i: usize, j: usize) -> f64 {
+        self.values[self.idx[i * self.n + j] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path_cost::WithDummy;
+
+    /// Every entry, the dummy's included, comes back bit for bit; one value too many refuses.
+    #[test]
+    fn same_costs_bit_for_bit_and_refuses_too_many_values() {
+        let n = 20;
+        let m: Vec<f64> = (0..n * n).map(|k| ((k * 7919) % 97) as f64 * 0.1 + 1e-3).collect();
+        let d = WithDummy { c: &m, n };
+        let k = Classed::new(&d).unwrap();
+        assert_eq!(k.len(), n + 1);
+        for i in 0..=n {
+            for j in 0..=n {
+                assert_eq!(k.c(i, j).to_bits(), d.c(i, j).to_bits(), "{i} {j}");
+            }
+        }
+        // 97 residues and the dummy's zero.
+        assert_eq!(k.values().len(), 98);
+        let n = 17;
+        let many: Vec<f64> = (0..n * n).map(|k| k as f64).collect();
+        assert!(Classed::new(&crate::path_cost::Dense { c: &many, n }).is_none(), "{} values", n * n);
+        let fits: Vec<f64> = (0..n * n).map(|k| (k % MAX_VALUES) as f64).collect();
+        assert_eq!(Classed::new(&crate::path_cost::Dense { c: &fits, n }).unwrap().values().len(), MAX_VALUES);
+    }
+}
