@@ -4,11 +4,14 @@
 # not get there. Records perf/runs/<date>-<machine>-ttt/{README.md,raw.csv,summary.md}.
 #
 # usage: perf/ttt.sh [--instance 6d3-time] [--target 697.957] [--limit 60] [--seeds 1,2,3] [--threads 2]
+#                    [--bin PATH]
 #   instance: 6d3-time, 6d3-energy, 6d4-time, 6d4rand-time or a TSPLIB name from tests/data/atsp.
+#   bin: another phasetsp binary (an earlier commit's build, for a side-by-side run); default:
+#   this tree's release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . perf/common.sh
-inst=6d3-time target=697.957 limit=60 seeds=1,2,3 threads=2
+inst=6d3-time target=697.957 limit=60 seeds=1,2,3 threads=2 bin=
 while [ $# -gt 0 ]; do
   case "$1" in
     --instance) inst=$2; shift 2 ;;
@@ -16,12 +19,18 @@ while [ $# -gt 0 ]; do
     --limit) limit=$2; shift 2 ;;
     --seeds) seeds=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
+    --bin) bin=$2; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-commit=$(commit_id)
-cargo build --release -q
-B=target/release/phasetsp
+if [ -n "$bin" ]; then
+  B=$bin
+  commit="binary $bin ($("$B" --version))"
+else
+  commit=$(commit_id)
+  cargo build --release -q
+  B=target/release/phasetsp
+fi
 args=$(phase_args "$inst") || args="--tsplib tests/data/atsp/$inst.atsp"
 out=$(record_dir -ttt)
 raw="$out/raw.csv"
@@ -34,7 +43,7 @@ done
 {
   echo "# Recorded run $(basename "$out")"
   echo
-  echo "- command: \`perf/ttt.sh --instance $inst --target $target --limit $limit --seeds $seeds --threads $threads\`"
+  echo "- command: \`perf/ttt.sh --instance $inst --target $target --limit $limit --seeds $seeds --threads $threads${bin:+ --bin $bin}\`"
   echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
   echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
