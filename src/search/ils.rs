@@ -36,10 +36,12 @@ pub const GOOD_ARCS: usize = 5;
 pub const STALL_PER_NODE: u64 = 20;
 /// The same on plateau instances (few distinct costs), where the walk keeps drifting across
 /// tours of equal cost while it finds no new best, so a stall says less. 6D N=3 time at 10 s,
-/// 2 threads, seeds 1-12: 698.165 against 698.323 with 20 (30: 698.218, 60: 698.198; 80:
-/// 698.209 on seeds 1-6); at 1 s no change. Not everywhere: with 40, ftv70 missed its
-/// optimum at 1 s on one thread (1954).
-pub const PLATEAU_STALL_PER_NODE: u64 = 40;
+/// 2 threads, seeds 1-12: 698.165 against 698.323 with 20. Raised from 40 once kicks got
+/// cheaper (no 2-opt there): time to 697.957 on seeds 1-24, 40 s limit, median 6.1-6.9 s
+/// (every seed reached it) against 7.4-9.4 s with 40; 80 and 160 did about as well as 120 but
+/// each left one seed short. Not everywhere: with 40 rather than 20, ftv70 missed its optimum
+/// at 1 s on one thread (1954); ftv70 is no plateau instance.
+pub const PLATEAU_STALL_PER_NODE: u64 = 120;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
