@@ -551,13 +551,12 @@ pub fn eps_for(m: &CostMatrix) -> f64 {
 /// 6.2-6.6 s).
 pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
     let (dummy, dense) = (WithDummy { c: m.data(), n: m.n() }, Dense { c: m.data(), n: m.n() });
-    let classed = if std::env::var("NOCL").is_ok() {
-        None
-    } else {
-        match obj {
-            Objective::Path => Classed::new(&dummy),
-            Objective::Tour => Classed::new(&dense),
-        }
+    // An optimisation only: where its n^2 bytes do not fit, the search reads the f64s.
+    let room = crate::error::check_memory("", (m.n() as u128 + 1).pow(2), opt.max_memory).is_ok();
+    let classed = match obj {
+        _ if !room => None,
+        Objective::Path => Classed::new(&dummy),
+        Objective::Tour => Classed::new(&dense),
     };
     match (obj, classed) {
         (_, Some(k)) => solve_with(m, &k, obj, method, opt),
@@ -916,6 +915,29 @@ mod tests {
                 let tied = (0..n).filter(|&x| x != v && m[x * n + v] <= lim_in).count();
                 assert_eq!(nb.ins[v].len(), tied.min(cap), "in {v}, k {k}, cap {cap}");
             }
+        }
+    }
+
+    /// The byte-index matrix gives the same search as the f64 one, path and cost bit for bit,
+    /// for both objectives (and the search takes it: the values are few).
+    #[test]
+    fn classed_costs_search_alike() {
+        use crate::matrix::MatrixMeta;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(8);
+        let n = 35;
+        let data: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..8) as f64 * 0.37 }).collect();
+        let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
+        let opt = Options { iterations: Some(3000), ..Options::default() };
+        for obj in [Objective::Path, Objective::Tour] {
+            let via_solve = solve(&m, obj, Method::Ils, &opt).unwrap();
+            let plain = match obj {
+                Objective::Path => solve_with(&m, &WithDummy { c: m.data(), n }, obj, Method::Ils, &opt),
+                Objective::Tour => solve_with(&m, &Dense { c: m.data(), n }, obj, Method::Ils, &opt),
+            }
+            .unwrap();
+            let k = Classed::new(&Dense { c: m.data(), n }).unwrap();
+            assert!(k.values().len() <= 8);
+            assert_eq!((via_solve.cost.to_bits(), &via_solve.path), (plain.cost.to_bits(), &plain.path), "{obj:?}");
         }
     }
 
