@@ -36,24 +36,37 @@ impl Classed {
         let mut values: Vec<f64> = Vec::new();
         let mut idx = Vec::with_capacity(n * n);
         let mut row = vec![0.0; n];
-        // Runs of equal entries are common: the last hit is checked first.
-        let mut last = 0usize;
+        // Value bits -> index + 1 (0: empty), open addressing at most a quarter full: a 4,097
+        // node matrix (16.8 M entries) takes tens of milliseconds, not a linear search each.
+        let mut slots = vec![(0u64, 0u16); 4 * MAX_VALUES];
+        let mask = slots.len() - 1;
+        // Runs of equal entries are common: the last value is checked first.
+        let (mut last_bits, mut last) = (f64::NAN.to_bits(), None::<u8>);
         for i in 0..n {
             c.row(i, &mut row);
             for &v in &row {
                 let b = v.to_bits();
-                let k = if values.get(last).is_some_and(|x| x.to_bits() == b) {
-                    last
-                } else if let Some(k) = values.iter().position(|x| x.to_bits() == b) {
-                    k
-                } else if values.len() < MAX_VALUES {
-                    values.push(v);
-                    values.len() - 1
-                } else {
-                    return None;
+                if let Some(k) = last.filter(|_| b == last_bits) {
+                    idx.push(k);
+                    continue;
+                }
+                let mut h = (b.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
+                let k = loop {
+                    match slots[h] {
+                        (key, k) if k > 0 && key == b => break (k - 1) as u8,
+                        (_, 0) => {
+                            if values.len() == MAX_VALUES {
+                                return None;
+                            }
+                            values.push(v);
+                            slots[h] = (b, values.len() as u16);
+                            break (values.len() - 1) as u8;
+                        }
+                        _ => h = (h + 1) & mask,
+                    }
                 };
-                last = k;
-                idx.push(k as u8);
+                (last_bits, last) = (b, Some(k));
+                idx.push(k);
             }
         }
         Some(Classed { idx, values, n })

@@ -550,6 +550,8 @@ pub fn eps_for(m: &CostMatrix) -> f64 {
 /// 200,000 kicks in 3.2-4.1 s against 3.7-4.4 s; 6D N=4 time 30,000 in 4.6-4.8 s against
 /// 6.2-6.6 s).
 pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
+    // The clock starts here: the byte matrix's build is part of the search's time.
+    let t0 = Instant::now();
     let (dummy, dense) = (WithDummy { c: m.data(), n: m.n() }, Dense { c: m.data(), n: m.n() });
     // An optimisation only: where its n^2 bytes do not fit, the search reads the f64s.
     let room = crate::error::check_memory("", (m.n() as u128 + 1).pow(2), opt.max_memory).is_ok();
@@ -559,9 +561,9 @@ pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> R
         Objective::Tour => Classed::new(&dense),
     };
     match (obj, classed) {
-        (_, Some(k)) => solve_with(m, &k, obj, method, opt),
-        (Objective::Path, None) => solve_with(m, &dummy, obj, method, opt),
-        (Objective::Tour, None) => solve_with(m, &dense, obj, method, opt),
+        (_, Some(k)) => solve_with(m, &k, obj, method, opt, t0),
+        (Objective::Path, None) => solve_with(m, &dummy, obj, method, opt, t0),
+        (Objective::Tour, None) => solve_with(m, &dense, obj, method, opt, t0),
     }
 }
 
@@ -702,8 +704,7 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
 /// not knowing it was done. The result stays ILS's own path (the optimum is its `lower_bound`).
 pub const ILS_PROVE_MAX: usize = 16;
 
-fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
-    let t0 = Instant::now();
+fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options, t0: Instant) -> Result<SearchResult> {
     let n = m.n();
     // Held-Karp's table grows with the free nodes: all of them for a path, n - 1 for a tour.
     let free = if obj == Objective::Path { n } else { n - 1 };
@@ -931,8 +932,8 @@ mod tests {
         for obj in [Objective::Path, Objective::Tour] {
             let via_solve = solve(&m, obj, Method::Ils, &opt).unwrap();
             let plain = match obj {
-                Objective::Path => solve_with(&m, &WithDummy { c: m.data(), n }, obj, Method::Ils, &opt),
-                Objective::Tour => solve_with(&m, &Dense { c: m.data(), n }, obj, Method::Ils, &opt),
+                Objective::Path => solve_with(&m, &WithDummy { c: m.data(), n }, obj, Method::Ils, &opt, Instant::now()),
+                Objective::Tour => solve_with(&m, &Dense { c: m.data(), n }, obj, Method::Ils, &opt, Instant::now()),
             }
             .unwrap();
             let k = Classed::new(&Dense { c: m.data(), n }).unwrap();
