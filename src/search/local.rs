@@ -91,19 +91,20 @@ impl<C: ArcCost> Clone for Tour<'_, C> {
 impl<'a, C: ArcCost> Tour<'a, C> {
     /// A walk through `order` (a permutation of `0..N`), closed back to `order[0]`.
     pub fn new(c: &'a C, order: &[u32], eps: f64) -> Self {
+        Self::with_prefix(c, order, eps, Prefix::default())
+    }
+    /// The same walk keeping only its arc costs (no prefix sums): for move sets without
+    /// reversals ([`MoveSet::reverses`]), where each repair then costs its own range only.
+    pub fn arcs_only(c: &'a C, order: &[u32], eps: f64) -> Self {
+        Self::with_prefix(c, order, eps, Prefix::arcs_only())
+    }
+    fn with_prefix(c: &'a C, order: &[u32], eps: f64, pre: Prefix) -> Self {
         let mut w = order.to_vec();
         w.push(order[0]);
-        let mut t = Tour { c, pos: vec![0; order.len()], w, pre: Prefix::default(), cost: 0.0, eps };
+        let mut t = Tour { c, pos: vec![0; order.len()], w, pre, cost: 0.0, eps };
         t.reindex(0, order.len() - 1);
         t.cost = walk_cost(c, &t.w);
         t
-    }
-    /// The same walk with only its arc costs kept (no prefix sums): for move sets without
-    /// reversals ([`MoveSet::reverses`]), where each repair then costs its own range only.
-    pub fn without_sums(mut self) -> Self {
-        self.pre = Prefix::arcs_only();
-        self.pre.build(self.c, &self.w);
-        self
     }
     /// Improvement threshold (relative to the matrix scale).
     #[inline(always)]
@@ -113,10 +114,14 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     /// Refreshes positions of `w[lo..=hi]` and the prefix sums (from `lo` on: nothing before it changed).
     pub fn reindex(&mut self, lo: usize, hi: usize) {
         let hi = hi.min(self.w.len() - 2);
+        self.reposition(lo, hi);
+        self.pre.update_range(self.c, &self.w, lo, hi);
+    }
+    /// Refreshes the positions of `w[lo..=hi]` only.
+    fn reposition(&mut self, lo: usize, hi: usize) {
         for p in lo..=hi {
             self.pos[self.w[p] as usize] = p as u32;
         }
-        self.pre.update_range(self.c, &self.w, lo, hi);
     }
     /// Exchanges the blocks `w[i+1..=j]` and `w[j+1..=k]` (`A B C D -> A C B D`), refreshing
     /// positions and prefix sums; the cost is the caller's (it knows the delta).
@@ -125,9 +130,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         if self.pre.has_sums() {
             return self.reindex(i + 1, k);
         }
-        for p in i + 1..=k {
-            self.pos[self.w[p] as usize] = p as u32;
-        }
+        self.reposition(i + 1, k);
         self.pre.exchange_blocks(self.c, &self.w, i, j, k);
     }
     /// Exchanges the points at positions `p < q`, refreshing positions and prefix sums.
@@ -136,8 +139,8 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         if self.pre.has_sums() {
             return self.reindex(p, q);
         }
-        self.pos[self.w[p] as usize] = p as u32;
-        self.pos[self.w[q] as usize] = q as u32;
+        self.reposition(p, p);
+        self.reposition(q, q);
         self.pre.exchange_points(self.c, &self.w, p, q);
     }
     /// Delta of a move.
@@ -295,7 +298,7 @@ impl MoveSet {
     /// evaluation time: without it ILS makes about twice the kicks per second (6D N=3 time, 2
     /// threads, seeds 1-48: 698.67 at 1 s against 698.83). Reversals rarely pay where the
     /// reversed arcs cost differently (phase space: a reversed trajectory runs with negated
-    /// velocities), and without them the tour keeps no prefix sums ([`Tour::without_sums`]):
+    /// velocities), and without them the tour keeps no prefix sums ([`Tour::arcs_only`]):
     /// seeds 1-40 at 1 s, 698.51 against 698.74 with 2-opt; seeds 1-8 at 10 s, 697.97 against
     /// 698.03. Not everywhere: on 6D N=4 time at 10 s Or-opt's reversed insertions count
     /// (seeds 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05,
@@ -770,14 +773,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let threads = rayon::current_num_threads().max(1);
     let waves = runs.div_ceil(threads);
     let started = AtomicUsize::new(0);
-    let tour = |w: Vec<u32>| {
-        let t = Tour::new(c, &w, eps);
-        if moves.reverses() {
-            t
-        } else {
-            t.without_sums()
-        }
-    };
+    let tour = |w: Vec<u32>| if moves.reverses() { Tour::new(c, &w, eps) } else { Tour::arcs_only(c, &w, eps) };
     let results: Vec<(f64, Vec<u32>, u64, bool)> = init
         .into_par_iter()
         .enumerate()
@@ -866,13 +862,18 @@ mod tests {
     use rand::seq::SliceRandom;
     use rand::{Rng, SeedableRng};
 
+    /// An `n x n` matrix of integer costs `1..hi` (many ties), zero diagonal.
+    fn int_matrix(n: usize, hi: u32, rng: &mut impl Rng) -> Vec<f64> {
+        (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..hi) as f64 }).collect()
+    }
+
     /// The lists built in one pass over the rows equal a sort of every row and every column by
     /// (key, index), whatever the thread count (the row blocks' column lists merge exactly).
     #[test]
     fn neighbour_lists_match_a_sort_on_any_thread_count() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
         let n = 37;
-        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..6) as f64 }).collect();
+        let m = int_matrix(n, 6, &mut rng);
         let c = Dense { c: &m, n };
         let sorted = |key: &dyn Fn(usize) -> f64, me: usize, k: usize| {
             let mut all: Vec<u32> = (0..n as u32).filter(|&x| x as usize != me).collect();
@@ -898,7 +899,7 @@ mod tests {
     fn tied_lists_hold_every_arc_tied_with_the_kth() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
         let n = 30;
-        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..4) as f64 }).collect();
+        let m = int_matrix(n, 4, &mut rng);
         let c = Dense { c: &m, n };
         for (k, cap) in [(1, 5), (3, 8), (3, n)] {
             let nb = Neighbours::tied(&c, k, cap);
@@ -926,7 +927,7 @@ mod tests {
         use crate::matrix::MatrixMeta;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(8);
         let n = 35;
-        let data: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..8) as f64 * 0.37 }).collect();
+        let data: Vec<f64> = int_matrix(n, 8, &mut rng).into_iter().map(|x| x * 0.37).collect();
         let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
         let opt = Options { iterations: Some(3000), ..Options::default() };
         for obj in [Objective::Path, Objective::Tour] {
@@ -949,13 +950,13 @@ mod tests {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(6);
         let n = 40;
         for _ in 0..10 {
-            let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..10) as f64 }).collect();
+            let m = int_matrix(n, 10, &mut rng);
             let c = Dense { c: &m, n };
             let nb = Neighbours::new(&c, 8);
             let mut order: Vec<u32> = (0..n as u32).collect();
             order.shuffle(&mut rng);
             let mut full = Tour::new(&c, &order, 1e-9);
-            let mut lean = Tour::new(&c, &order, 1e-9).without_sums();
+            let mut lean = Tour::arcs_only(&c, &order, 1e-9);
             assert!(!MoveSet::PLATEAU.reverses() && !lean.pre.has_sums());
             let a = local_search(&mut full, &nb, MoveSet::PLATEAU, &Stop::new());
             let b = local_search(&mut lean, &nb, MoveSet::PLATEAU, &Stop::new());
@@ -977,7 +978,7 @@ mod tests {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
         let n = 24;
         for _ in 0..20 {
-            let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..10) as f64 }).collect();
+            let m = int_matrix(n, 10, &mut rng);
             let c = Dense { c: &m, n };
             let nb = Neighbours { prune: true, ..Neighbours::new(&c, n - 1) };
             let mut order: Vec<u32> = (0..n as u32).collect();
