@@ -542,7 +542,9 @@ pub fn neighbour_k(n: usize) -> usize {
 
 /// Improvement threshold for a matrix: 1e-9 of its largest entry.
 pub fn eps_for(m: &CostMatrix) -> f64 {
-    1e-9 * m.data().iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(1e-300)
+    // In parallel: one pass over 4,097^2 entries took 35-70 ms of a 1 s budget.
+    let big = m.data().par_chunks(1 << 16).map(|c| c.iter().fold(0.0f64, |a, &b| a.max(b.abs()))).reduce(|| 0.0, f64::max);
+    1e-9 * big.max(1e-300)
 }
 
 /// Runs 2-opt, Or-opt or ILS on `m` (for open paths through the dummy node).
@@ -678,6 +680,12 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
         }
         Start::Random => (0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(),
         Start::Nn | Start::Auto => {
+            // Out of time with the assignment solved (at 4,097 points it and patching can take
+            // the whole of a 1 s budget): the patched tour, without the NN paths (0.1 s and more
+            // there; 6D N=4 time at 1 s, seeds 1-16: runs ended at up to 1.55 s, now 1.06 s).
+            if let Some(a) = ap.filter(|_| opt.stop.done()) {
+                return Ok(vec![a.patched.clone(); runs]);
+            }
             // The better of nearest neighbour and assignment patching. With the assignment
             // problem solved, patching is the start that matters (on phase-space grids it is
             // 2-15% below the best NN path) and NN only guards against the rare case where it is
@@ -941,6 +949,35 @@ mod tests {
             assert!(k.values().len() <= 8);
             assert_eq!((via_solve.cost.to_bits(), &via_solve.path), (plain.cost.to_bits(), &plain.path), "{obj:?}");
         }
+    }
+
+    /// Out of time, the NN start is the patched tour (no NN paths), even a poor one; with
+    /// time, the NN paths replace a poor one (here: patching's tour replaced by the identity
+    /// order of a random matrix).
+    #[test]
+    fn late_starts_take_the_patched_tour() {
+        use crate::matrix::MatrixMeta;
+        let n = 40;
+        let data = int_matrix(n, 50, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5));
+        let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
+        let (mut ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8).unwrap();
+        ap.patched = (0..n as u32).collect();
+        let cost = |p: &[u32]| path::cost(&m, Objective::Path, p);
+        let timely = starts(&m, Objective::Path, &Start::Nn, &Options::default(), 2, Some(&ap)).unwrap();
+        assert!(cost(&timely[0]) < cost(&ap.patched));
+        let late = Stop::new();
+        late.interrupt();
+        let got = starts(&m, Objective::Path, &Start::Nn, &Options { stop: late, ..Options::default() }, 3, Some(&ap)).unwrap();
+        assert_eq!(got, vec![ap.patched.clone(); 3]);
+    }
+
+    /// The improvement threshold is 1e-9 of the largest magnitude, negative entries too.
+    #[test]
+    fn threshold_follows_the_largest_magnitude() {
+        use crate::matrix::MatrixMeta;
+        let data = vec![0.0, 3.0, -7.5, 0.0];
+        let m = CostMatrix::from_vec(2, data, MatrixMeta::external("t")).unwrap();
+        assert_eq!(eps_for(&m), 1e-9 * 7.5);
     }
 
     /// A tour without prefix sums takes the same moves to the same local optimum as one with
