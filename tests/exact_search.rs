@@ -8,6 +8,8 @@ use phasetsp::io::tsplib;
 use phasetsp::path::{self, Objective};
 use phasetsp::search::{run, Method, Options};
 use phasetsp::space::GridKind;
+use phasetsp_kernels::classed::Classed;
+use phasetsp_kernels::path_cost::{Dense, WithDummy};
 use proptest::prelude::*;
 
 fn solve(m: &phasetsp::matrix::CostMatrix, obj: Objective, method: Method) -> phasetsp::search::SearchResult {
@@ -74,8 +76,14 @@ proptest! {
             }
             prop_assert!((w[i * big + succ[i]] - u[i] - v[succ[i]]).abs() < 1e-9, "assigned arc {i} not tight");
         }
-        let order = phasetsp::search::patching::patch(m.n(), if dummy { Objective::Path } else { Objective::Tour }, big, &w, &a);
+        let obj = if dummy { Objective::Path } else { Objective::Tour };
+        let order = phasetsp::search::patching::patch(m.n(), obj, &Dense { c: &w, n: big }, &a);
         prop_assert!(path::validate(&order, m.n()).is_ok());
+        // Through the byte-index matrix of the same costs (few distinct values: range 2), the same tour.
+        let classed = if dummy { Classed::new(&WithDummy { c: m.data(), n }) } else { Classed::new(&Dense { c: m.data(), n }) };
+        if let Some(k) = classed {
+            prop_assert_eq!(phasetsp::search::patching::patch(m.n(), obj, &k, &a), order);
+        }
     }
 }
 

@@ -78,6 +78,7 @@ impl Classed {
 }
 
 impl ArcCost for Classed {
+    const ENTRY_BYTES: usize = 1;
     #[inline(always)]
     fn len(&self) -> usize {
         self.n

@@ -8,6 +8,9 @@ pub trait ArcCost: Sync {
     fn len(&self) -> usize;
     /// Cost of `i -> j`.
     fn c(&self, i: usize, j: usize) -> f64;
+    /// Bytes one entry takes in memory: scans with random access prefer the smaller matrix
+    /// where a search holds two of the same costs.
+    const ENTRY_BYTES: usize = 8;
     /// True when there are no nodes.
     fn is_empty(&self) -> bool {
         self.len() == 0

@@ -611,7 +611,12 @@ impl Ap {
         };
         let spare = rayon::current_num_threads() > 1;
         let (patched, (reduced, plain)) = rayon::join(
-            || super::patching::patch(m.n(), obj, big, &w, &sol),
+            // Patching reads the byte-index matrix where there is one (6D N=4 time, one
+            // thread: 0.17-0.29 s against 0.34-0.41 s on the 8-byte tour matrix).
+            || match C::ENTRY_BYTES < 8 {
+                true => super::patching::patch(m.n(), obj, c, &sol),
+                false => super::patching::patch(m.n(), obj, &Dense { c: &w, n: big }, &sol),
+            },
             || {
                 let (u, v) = sol.duals();
                 (Neighbours::reduced(c, k, &u, &v), spare.then(|| Neighbours::new(c, LOOSE_EXTRA)))

@@ -7,18 +7,23 @@ use crate::bound::assignment::{cycles, Assignment};
 use crate::bound::tour_matrix;
 use crate::matrix::CostMatrix;
 use crate::path::Objective;
+use phasetsp_kernels::path_cost::{ArcCost, Dense};
 
 /// A patched tour as an order of the real nodes (open paths: cut at the dummy), or `None` if
 /// the assignment problem has no solution.
 pub fn patched_order(m: &CostMatrix, obj: Objective) -> Option<Vec<u32>> {
     let (big, w) = tour_matrix(m, obj);
     let ap = Assignment::solve(big, &w)?;
-    Some(patch(m.n(), obj, big, &w, &ap))
+    Some(patch(m.n(), obj, &Dense { c: &w, n: big }, &ap))
 }
 
-/// Patches a solved assignment `ap` of the tour matrix `w` (`big x big`, from
-/// [`tour_matrix`] for `n` real nodes) into one tour, returned as an order of the real nodes.
-pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -> Vec<u32> {
+/// Patches a solved assignment `ap` of the tour matrix `w` (`big x big`, as from
+/// [`tour_matrix`] for `n` real nodes; its diagonal is never read) into one tour, returned as
+/// an order of the real nodes. The costs come through [`ArcCost`] so that patching can read
+/// the byte-index matrix where there is one: at 4,097 points its random reads of 8-byte
+/// entries (134 MB) took 0.2-0.3 s, enough to carry a 1 s run past its deadline.
+pub fn patch<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> Vec<u32> {
+    let big = w.len();
     let mut succ = ap.successors();
     let cyc = cycles(&succ);
     let mut comp = vec![0usize; big];
@@ -30,25 +35,24 @@ pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -
     let main = (0..cyc.len()).max_by_key(|&k| cyc[k].len()).unwrap_or(0);
     let mut inmain: Vec<bool> = comp.iter().map(|&k| k == main).collect();
     let mut members: Vec<usize> = cyc.get(main).cloned().unwrap_or_default();
-    // Exchanging a -> a' and b -> b' for a -> b' and b -> a' merges b's cycle into a's.
-    let gain = |succ: &[usize], a: usize, b: usize| {
-        let (a2, b2) = (succ[a], succ[b]);
-        w[a * big + b2] + w[b * big + a2] - w[a * big + a2] - w[b * big + b2]
-    };
+    // Exchanging a -> a' and b -> b' for a -> b' and b -> a' merges b's cycle into a's. The
+    // arcs kept, `arc[v]` = c(v, succ[v]), save two of its four random reads.
+    let mut arc: Vec<f64> = (0..big).map(|v| w.c(v, succ[v])).collect();
+    let gain = |succ: &[usize], arc: &[f64], a: usize, b: usize| w.c(a, succ[b]) + w.c(b, succ[a]) - arc[a] - arc[b];
     // best[b]: the cheapest exchange of outside node b with a node of the main cycle. Kept up to
     // date as the main cycle grows, so the whole patching costs O(n^2), not O(n^2) per merge.
     let mut best = vec![(f64::INFINITY, usize::MAX); big];
     // Lowers best[b] to the cheapest exchange with any of `partners`.
-    let relax = |best: &mut (f64, usize), succ: &[usize], b: usize, partners: &mut dyn Iterator<Item = usize>| {
+    let relax = |best: &mut (f64, usize), succ: &[usize], arc: &[f64], b: usize, partners: &mut dyn Iterator<Item = usize>| {
         for a in partners {
-            let d = gain(succ, a, b);
+            let d = gain(succ, arc, a, b);
             if d < best.0 {
                 *best = (d, a);
             }
         }
     };
     for b in (0..big).filter(|&b| !inmain[b]) {
-        relax(&mut best[b], &succ, b, &mut members.iter().copied());
+        relax(&mut best[b], &succ, &arc, b, &mut members.iter().copied());
     }
     let mut left = big - members.len();
     while left > 0 {
@@ -58,6 +62,8 @@ pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -
         let (a2, b2) = (succ[a], succ[b]);
         succ[a] = b2;
         succ[b] = a2;
+        arc[a] = w.c(a, b2);
+        arc[b] = w.c(b, a2);
         let joined = cyc[comp[b]].clone();
         for &v in &joined {
             inmain[v] = true;
@@ -68,9 +74,9 @@ pub fn patch(n: usize, obj: Objective, big: usize, w: &[f64], ap: &Assignment) -
             if best[x].1 == a {
                 // Its best partner's successor changed: recompute over the whole main cycle.
                 best[x] = (f64::INFINITY, usize::MAX);
-                relax(&mut best[x], &succ, x, &mut members.iter().copied());
+                relax(&mut best[x], &succ, &arc, x, &mut members.iter().copied());
             } else {
-                relax(&mut best[x], &succ, x, &mut joined.iter().copied().chain([a]));
+                relax(&mut best[x], &succ, &arc, x, &mut joined.iter().copied().chain([a]));
             }
         }
     }
