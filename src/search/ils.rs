@@ -3,9 +3,10 @@
 //! the walk drift across the large plateaus of tied costs). Half the kicks shuffle a short run
 //! of consecutive points; the other half reverse the order of three blocks of the walk (or
 //! exchange two) cut only at *bad* arcs (arcs whose head is not among the tail's `GOOD_ARCS`
-//! best candidates), which moves whole stretches of good arcs at once and keeps them intact. After a long stall without a
-//! new best, the kicked tour is kept even if worse ([`Escape::Kick`]), or, for runs whose start
-//! may hold them, every second stall restarts from a random order ([`Escape::Restart`]).
+//! best candidates), which moves whole stretches of good arcs at once and keeps them intact.
+//! After a long stall without a new best, the kicked tour is kept even if worse
+//! ([`Escape::Kick`]), or, for runs whose start may hold them, every second stall restarts
+//! from a random order ([`Escape::Restart`]).
 //!
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.

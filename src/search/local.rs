@@ -599,7 +599,7 @@ const TIGHT: f64 = 1.01;
 
 impl Ap {
     /// Solves the assignment problem on `c`'s tour matrix and patches it; beside patching
-    /// (sequential, 0.2-0.3 s at 4,097 nodes) another thread builds the candidate lists, `k`
+    /// (sequential, 0.17-0.29 s at 4,097 nodes) another thread builds the candidate lists, `k`
     /// per node by reduced cost, and where the bound is loose `LOOSE_EXTRA` by plain cost too
     /// (on one thread those only when needed).
     fn solve<C: ArcCost>(m: &CostMatrix, obj: Objective, stop: &Stop, c: &C, k: usize) -> Option<(Ap, Neighbours)> {
@@ -613,9 +613,12 @@ impl Ap {
         let (patched, (reduced, plain)) = rayon::join(
             // Patching reads the byte-index matrix where there is one (6D N=4 time, one
             // thread: 0.17-0.29 s against 0.34-0.41 s on the 8-byte tour matrix).
-            || match C::ENTRY_BYTES < 8 {
-                true => super::patching::patch(m.n(), obj, c, &sol),
-                false => super::patching::patch(m.n(), obj, &Dense { c: &w, n: big }, &sol),
+            || {
+                if C::ENTRY_BYTES < 8 {
+                    super::patching::patch(m.n(), obj, c, &sol)
+                } else {
+                    super::patching::patch(m.n(), obj, &Dense { c: &w, n: big }, &sol)
+                }
             },
             || {
                 let (u, v) = sol.duals();
