@@ -36,13 +36,14 @@ pub enum Error {
     /// A path or tour is not a permutation of the instance's points.
     #[error("invalid path: {0}")]
     Path(String),
-    /// An input/output error on a named file.
-    #[error("{path}: {source}")]
+    /// An input/output error on a named file. The OS error is part of the message, not a
+    /// `source`: the binary prints the whole chain, which would repeat it.
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A search was asked to do more than it safely can.
     #[error("{0}")]
@@ -59,7 +60,7 @@ impl Error {
     }
     /// Shorthand for [`Error::Io`].
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), cause: source }
     }
 }
 

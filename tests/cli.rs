@@ -128,6 +128,9 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         assert_ne!(code, 0, "{args:?} should fail");
         assert!(err.contains(want), "{args:?}: {err:?} should mention {want:?}");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+        // Each cause once: the printed chain must not repeat a message it already holds.
+        let parts: Vec<&str> = err.trim().split(": ").collect();
+        assert!(parts.windows(2).all(|w| w[0] != w[1]) && err.matches("os error").count() <= 1, "{args:?}: {err:?} repeats itself");
     }
 }
 
