@@ -41,6 +41,39 @@ fn matrix_build(c: &mut Criterion) {
     }
 }
 
+/// Exact-model durations of the first 64 rows of 6D N=4 (262,080 arcs), per arc from the
+/// points against from per-axis window tables (what `build` uses on rectangular grids).
+fn arc_time(c: &mut Criterion) {
+    use phasetsp::matrix::axis_states::AxisStates;
+    use phasetsp_kernels::trajectory::{exact_min_time, min_time_of};
+    let p = Points::grid(6, 4, GridKind::Rect, 0, None).unwrap();
+    let (n, rows) = (p.len(), 64);
+    let states = AxisStates::of(&p).unwrap();
+    let tables = states.windows(2.0);
+    let mut g = c.benchmark_group("arc_time_6D_N4");
+    g.throughput(Throughput::Elements((rows * (n - 1)) as u64));
+    g.bench_function("per_arc", |b| {
+        b.iter(|| {
+            (0..rows)
+                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                .map(|(i, j)| exact_min_time(p.point(i), p.point(j), 3, 2.0))
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("tabulated", |b| {
+        b.iter(|| {
+            (0..rows)
+                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let (si, sj) = (states.of_point(i), states.of_point(j));
+                    let axes: [_; 3] = std::array::from_fn(|a| tables[a][si[a] as usize * states.count(a) + sj[a] as usize]);
+                    min_time_of(&axes)
+                })
+                .sum::<f64>()
+        })
+    });
+}
+
 fn kernels(c: &mut Criterion) {
     let p = Points::grid(6, 3, GridKind::Rect, 0, None).unwrap();
     let m = build(&p, &spec(Model::Exact, CostKind::Time), None).unwrap();
@@ -137,5 +170,5 @@ fn kernels(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, matrix_build, kernels);
+criterion_group!(benches, matrix_build, arc_time, kernels);
 criterion_main!(benches);

@@ -103,6 +103,40 @@ fn fill_windows(p: &[f64], q: &[f64], k: usize, amax: f64, ws: &mut [Window]) {
     }
 }
 
+/// One axis's two end-acceleration windows for a move `(x0, v0) -> (x1, v1)`: what
+/// [`exact_min_time`] computes per axis, kept so that grids whose axes take few distinct
+/// `(x, v)` states can tabulate them once per pair of states rather than once per arc.
+#[derive(Clone, Copy, Debug)]
+pub struct AxisWindows([Window; 2]);
+
+impl AxisWindows {
+    /// The windows of the axis move `(x0, v0) -> (x1, v1)` under `|a| <= amax`.
+    #[inline]
+    pub fn new(x0: f64, v0: f64, x1: f64, v1: f64, amax: f64) -> AxisWindows {
+        let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 2];
+        fill_windows(&[x0, v0], &[x1, v1], 1, amax, &mut ws);
+        AxisWindows(ws)
+    }
+}
+
+/// Minimum duration from every axis's tabulated windows (`axes.len() <= 3`, the 2D and 6D
+/// spaces): bit for bit what [`exact_min_time`] gives for the same moves.
+#[inline]
+pub fn min_time_of(axes: &[AxisWindows]) -> f64 {
+    debug_assert!(axes.len() <= 3);
+    let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 6];
+    for (a, w) in axes.iter().enumerate() {
+        ws[2 * a] = w.0[0];
+        ws[2 * a + 1] = w.0[1];
+    }
+    let u = largest_feasible(&ws[..2 * axes.len()]);
+    if u.is_infinite() {
+        0.0
+    } else {
+        1.0 / u
+    }
+}
+
 /// Exact energy `sum over axes of the integral of a(t)^2 over [0, T]` at duration `t`.
 #[inline]
 pub fn exact_energy(p: &[f64], q: &[f64], k: usize, t: f64) -> f64 {
@@ -236,6 +270,33 @@ mod tests {
         let t = exact_min_time(&[0.0, 1.0], &[0.1, 1.0], 1, 2.0);
         assert!((t - 0.09690).abs() < 5e-5, "{t}");
         assert!(max_end_accel(&[0.0, 1.0], &[0.1, 1.0], 1, t) <= 2.0 + 1e-9);
+    }
+
+    /// Tabulated per-axis windows give the very same duration as the direct computation,
+    /// on moves with gaps in their windows, at rest and across axes.
+    #[test]
+    fn tabulated_windows_match_the_direct_time() {
+        let vals = [-1.0, -0.3, 0.0, 0.1, 0.7, 1.0];
+        let mut checked = 0;
+        for &x0 in &vals {
+            for &v0 in &vals {
+                for &x1 in &vals {
+                    for &v1 in &vals {
+                        let (p, q) = ([x0, 0.2, -0.5, v0, v1, 0.0], [x1, x0, -0.5, v1, 0.3, 0.0]);
+                        let axes: Vec<_> = (0..3).map(|a| AxisWindows::new(p[a], p[3 + a], q[a], q[3 + a], 2.0)).collect();
+                        for k in 1..=3 {
+                            let (pk, qk): (Vec<f64>, Vec<f64>) = (
+                                p[..k].iter().chain(&p[3..3 + k]).copied().collect(),
+                                q[..k].iter().chain(&q[3..3 + k]).copied().collect(),
+                            );
+                            assert_eq!(min_time_of(&axes[..k]).to_bits(), exact_min_time(&pk, &qk, k, 2.0).to_bits());
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 3 * 6usize.pow(4));
     }
 
     #[test]

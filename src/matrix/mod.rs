@@ -1,5 +1,6 @@
 //! The flat, row-major cost matrix: built in parallel, saved and memory-mapped, summarised.
 
+pub mod axis_states;
 pub mod build;
 pub mod cost_matrix;
 pub mod file;

@@ -1,0 +1,80 @@
+//! The distinct `(x, v)` states each axis of a point set takes, and every point's state per
+//! axis. On a rectangular grid an axis has only N^2 states (16 at N = 4) while the matrix has
+//! N^(2m) arcs, so the per-axis end-acceleration windows of the exact model can be computed
+//! once per pair of states and looked up per arc (no square roots in the arc loop).
+//!
+//! ```
+//! use phasetsp::matrix::axis_states::AxisStates;
+//! use phasetsp::space::{GridKind, Points};
+//! let rect = Points::grid(6, 3, GridKind::Rect, 0, None).unwrap();
+//! let s = AxisStates::of(&rect).unwrap();
+//! assert_eq!(s.count(0), 9);
+//! // Random points have as many states as points: nothing to tabulate.
+//! assert!(AxisStates::of(&Points::grid(6, 3, GridKind::Random, 1, None).unwrap()).is_none());
+//! ```
+
+use crate::space::Points;
+use phasetsp_kernels::trajectory::AxisWindows;
+use std::collections::HashMap;
+
+/// Most states per axis that are tabulated (a table of at most 4,096 window pairs per axis).
+pub const MAX_STATES: usize = 64;
+
+/// Per-axis state numbering of a point set.
+pub struct AxisStates {
+    k: usize,
+    /// `ids[i * k + a]`: the state of point `i` on axis `a`.
+    ids: Vec<u8>,
+    /// `vals[a][s]`: the `(x, v)` of state `s` of axis `a`.
+    vals: Vec<Vec<(f64, f64)>>,
+}
+
+impl AxisStates {
+    /// The states, or `None` when some axis takes more than [`MAX_STATES`] of them.
+    pub fn of(points: &Points) -> Option<AxisStates> {
+        let k = points.dim() / 2;
+        let n = points.len();
+        let mut ids = vec![0u8; n * k];
+        let mut vals = vec![Vec::new(); k];
+        for (a, vals) in vals.iter_mut().enumerate() {
+            // Keyed by the bits: equal states are equal floats (a grid's values are computed once).
+            let mut seen: HashMap<(u64, u64), u8> = HashMap::new();
+            for i in 0..n {
+                let p = points.point(i);
+                let (x, v) = (p[a], p[k + a]);
+                let next = seen.len();
+                let id = *seen.entry((x.to_bits(), v.to_bits())).or_insert_with(|| {
+                    vals.push((x, v));
+                    next as u8
+                });
+                if seen.len() > MAX_STATES {
+                    return None;
+                }
+                ids[i * k + a] = id;
+            }
+        }
+        Some(AxisStates { k, ids, vals })
+    }
+
+    /// Number of states of axis `a`.
+    pub fn count(&self, a: usize) -> usize {
+        self.vals[a].len()
+    }
+
+    /// Point `i`'s states, one per axis.
+    #[inline]
+    pub fn of_point(&self, i: usize) -> &[u8] {
+        &self.ids[i * self.k..(i + 1) * self.k]
+    }
+
+    /// Per axis, the windows of every move between two of its states:
+    /// `tables[a][s * count(a) + t]` for the move from state `s` to state `t`.
+    pub fn windows(&self, amax: f64) -> Vec<Vec<AxisWindows>> {
+        self.vals
+            .iter()
+            .map(|vals| {
+                vals.iter().flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| AxisWindows::new(x0, v0, x1, v1, amax))).collect()
+            })
+            .collect()
+    }
+}
