@@ -54,7 +54,8 @@ enum Cmd {
     Eval {
         #[command(flatten)]
         inst: InstanceArgs,
-        /// Comma-separated 0-based point indices.
+        /// Comma-separated 0-based point indices, or a file holding them (or a JSON array, or
+        /// the output of `solve --json`).
         #[arg(long, allow_hyphen_values = true)]
         path: String,
         /// Objective (default: path for phase spaces, tour for TSPLIB).
@@ -160,7 +161,8 @@ struct SearchArgs {
     /// bound is tight, mixed where it is loose, random where it is loose and the costs take at
     /// most 32 distinct values; else nn), nn (the better of nearest
     /// neighbour and assignment patching), mixed (even runs nn, odd runs random), random, or a
-    /// file with a comma-separated order.
+    /// file with an order: comma- or space-separated indices, a JSON array, or the output of
+    /// `solve --json` (its path; refused if it names another instance).
     #[arg(long, default_value = "auto")]
     start: String,
     /// Start rule of nearest neighbour.
@@ -245,7 +247,11 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Eval { inst, path: p, objective, json } => {
             let i = inst.resolve()?;
-            let order = path::parse_list(&p)?;
+            // A list, or a file holding one (a list, a JSON array or `solve --json` output).
+            let order = match std::fs::read_to_string(&p) {
+                Ok(text) => given_order(&text, &p, &i)?,
+                Err(_) => path::parse_list(&p)?,
+            };
             let obj = objective.unwrap_or(i.default_objective);
             let c = path::checked_cost(&i.matrix, obj, &order)?;
             let arcs = path::arc_counts(&i.matrix, obj, &order);
@@ -268,7 +274,11 @@ fn run(cli: Cli) -> Result<()> {
             set_threads(s.threads)?;
             let i = inst.resolve()?;
             let obj = s.objective.unwrap_or(i.default_objective);
-            let opt = options(&s, inst.seed, inst.limit())?;
+            let mut opt = options(&s, inst.seed, inst.limit())?;
+            if let Start::Given(_) = opt.start {
+                let text = std::fs::read_to_string(&s.start)?;
+                opt.start = Start::Given(given_order(&text, &s.start, &i)?);
+            }
             let r = search::run(&i.matrix, obj, method, &opt)?;
             if s.json {
                 let mut v = with_instance(serde_json::to_value(&r)?, &i);
@@ -358,6 +368,15 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
+/// The order in `text` (from the file `name`), refused when it names another instance.
+fn given_order(text: &str, name: &str, i: &Instance) -> Result<Vec<u32>> {
+    let (order, id) = path::parse_order(text).with_context(|| name.to_string())?;
+    if let Some(id) = id.filter(|id| *id != i.id) {
+        bail!("{name}: the path is from instance {id}, not from this one ({}, instance {})", i.name, i.id);
+    }
+    Ok(order)
+}
+
 fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Options> {
     let start = match s.start.as_str() {
         "auto" => Start::Auto,
@@ -365,9 +384,9 @@ fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Option
         "mixed" => Start::Mixed,
         "random" => Start::Random,
         f => {
-            let text =
-                std::fs::read_to_string(f).with_context(|| format!("--start {f}: not auto, nn, mixed, random or a readable file"))?;
-            Start::Given(path::parse_list(&text)?)
+            // Parsed once the instance is known (`given_order`); read here to fail early.
+            std::fs::read_to_string(f).with_context(|| format!("--start {f}: not auto, nn, mixed, random or a readable file"))?;
+            Start::Given(Vec::new())
         }
     };
     let stop = Stop::new();

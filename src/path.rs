@@ -58,6 +58,35 @@ pub fn parse_list(s: &str) -> Result<Vec<u32>> {
         .collect()
 }
 
+/// An order as written by hand or by this program: a list of indices (`0,5,3` or one per
+/// line), a JSON array, or the JSON object that `solve --json` prints (its `path`). Returns
+/// the order and, for such an object, the `instance_id` it names, so that a caller can refuse
+/// a path found on another instance.
+///
+/// ```
+/// use phasetsp::path::parse_order;
+/// assert_eq!(parse_order("2, 0 1").unwrap(), (vec![2, 0, 1], None));
+/// assert_eq!(parse_order("[2, 0, 1]").unwrap().0, vec![2, 0, 1]);
+/// let (o, id) = parse_order(r#"{"cost": 3.5, "path": [1, 0], "instance_id": "af2581e9"}"#).unwrap();
+/// assert_eq!((o, id.as_deref()), (vec![1, 0], Some("af2581e9")));
+/// assert!(parse_order(r#"{"cost": 3.5}"#).is_err());
+/// ```
+pub fn parse_order(text: &str) -> Result<(Vec<u32>, Option<String>)> {
+    let t = text.trim_start();
+    if !(t.starts_with('[') || t.starts_with('{')) {
+        return Ok((parse_list(text)?, None));
+    }
+    let v: serde_json::Value = serde_json::from_str(t).map_err(|e| Error::Path(format!("not valid JSON: {e}")))?;
+    let id = v.get("instance_id").and_then(|x| x.as_str()).map(str::to_string);
+    let list = if v.is_array() { &v } else { v.get("path").ok_or_else(|| Error::Path("the JSON object has no \"path\"".into()))? };
+    let items = list.as_array().ok_or_else(|| Error::Path("\"path\" is not an array".into()))?;
+    let order = items
+        .iter()
+        .map(|x| x.as_u64().and_then(|x| u32::try_from(x).ok()).ok_or_else(|| Error::Path(format!("{x} is not a point index"))))
+        .collect::<Result<_>>()?;
+    Ok((order, id))
+}
+
 /// Cost of `order` under the objective (no validation).
 pub fn cost(m: &CostMatrix, obj: Objective, order: &[u32]) -> f64 {
     match obj {

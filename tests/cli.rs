@@ -43,6 +43,36 @@ fn eval_matches_solve_and_rejects_non_permutations() {
     }
 }
 
+/// A `solve --json` result feeds the next command as it is: `--start FILE` continues from its
+/// path (and ends no worse), `eval --path FILE` gives its cost, and a path saved from another
+/// instance is refused by name.
+#[test]
+fn solve_output_is_a_start_and_an_eval_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first.json");
+    let (code, out, err) = phasetsp(&["solve", "--dim", "4", "--n", "3", "--method", "nn", "--runs", "1", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(&first, &out).unwrap();
+    let nn: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = first.to_str().unwrap();
+    let e = json(&["eval", "--dim", "4", "--n", "3", "--path", f, "--json"]);
+    assert_eq!(e["cost"], nn["cost"]);
+    let improved = json(&["solve", "--dim", "4", "--n", "3", "--method", "oropt", "--start", f, "--json"]);
+    assert!(improved["cost"].as_f64().unwrap() <= nn["cost"].as_f64().unwrap() + 1e-12);
+    // A bare JSON array is a path too.
+    let array = dir.path().join("array.json");
+    std::fs::write(&array, serde_json::to_string(&nn["path"]).unwrap()).unwrap();
+    assert_eq!(json(&["eval", "--dim", "4", "--n", "3", "--path", array.to_str().unwrap(), "--json"])["cost"], nn["cost"]);
+    for args in [
+        &["solve", "--dim", "4", "--n", "3", "--grid", "random", "--method", "oropt", "--start", f][..],
+        &["eval", "--dim", "4", "--n", "3", "--grid", "random", "--path", f][..],
+    ] {
+        let (code, _, err) = phasetsp(args);
+        assert_ne!(code, 0, "{args:?}");
+        assert!(err.contains("from instance") && err.contains(nn["instance_id"].as_str().unwrap()), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn solve_json_has_the_documented_keys() {
     let v = json(&["solve", "--dim", "2", "--n", "3", "--method", "brute", "--json", "--bins", "20"]);
