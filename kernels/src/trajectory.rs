@@ -60,6 +60,30 @@ fn largest_feasible(ws: &[Window]) -> f64 {
     }
 }
 
+/// [`largest_feasible`] and where its value comes from: `2 w + 0` for window `w`'s top, `2 w + 1`
+/// for its gap's lower edge (`usize::MAX` when no window bounds it). The value is the same.
+#[inline(always)]
+fn largest_feasible_origin(ws: &[Window]) -> (f64, usize) {
+    let (mut u, mut at) = (f64::INFINITY, usize::MAX);
+    for (i, w) in ws.iter().enumerate() {
+        if w.top < u {
+            (u, at) = (w.top, 2 * i);
+        }
+    }
+    loop {
+        let mut moved = false;
+        for (i, w) in ws.iter().enumerate() {
+            if u > w.lo && u < w.hi {
+                (u, at) = (w.lo, 2 * i + 1);
+                moved = true;
+            }
+        }
+        if !moved {
+            return (u, at);
+        }
+    }
+}
+
 /// Maximum number of position axes handled on the stack (m = 2k <= 32).
 pub const MAX_AXES: usize = 16;
 
@@ -110,6 +134,11 @@ fn fill_windows(p: &[f64], q: &[f64], k: usize, amax: f64, ws: &mut [Window]) {
 pub struct AxisWindows([Window; 2]);
 
 impl AxisWindows {
+    /// The values of `u = 1/T` at which this axis can set the duration: top and gap's lower
+    /// edge of the first window, then of the second.
+    pub fn edges(&self) -> [f64; 4] {
+        [self.0[0].top, self.0[0].lo, self.0[1].top, self.0[1].lo]
+    }
     /// The windows of the axis move `(x0, v0) -> (x1, v1)` under `|a| <= amax`.
     #[inline]
     pub fn new(x0: f64, v0: f64, x1: f64, v1: f64, amax: f64) -> AxisWindows {
@@ -137,6 +166,26 @@ pub fn min_time_of(axes: &[AxisWindows]) -> f64 {
     }
 }
 
+/// [`min_time_of`] and the edge that sets it: `4 a + e` for axis `a` and its edge `e` in the
+/// order of [`AxisWindows::edges`] (`usize::MAX` when the duration is 0), so that a caller
+/// can tabulate what depends on the duration per edge.
+#[inline]
+pub fn min_time_origin_of(axes: &[AxisWindows]) -> (f64, usize) {
+    debug_assert!(axes.len() <= 3);
+    let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 6];
+    for (a, w) in axes.iter().enumerate() {
+        ws[2 * a] = w.0[0];
+        ws[2 * a + 1] = w.0[1];
+    }
+    let (u, at) = largest_feasible_origin(&ws[..2 * axes.len()]);
+    if u.is_infinite() {
+        (0.0, usize::MAX)
+    } else {
+        // Window 2a + s's top is edge 2s of axis a, its lower edge 2s + 1.
+        (1.0 / u, at)
+    }
+}
+
 /// Exact energy `sum over axes of the integral of a(t)^2 over [0, T]` at duration `t`.
 #[inline]
 pub fn exact_energy(p: &[f64], q: &[f64], k: usize, t: f64) -> f64 {
@@ -145,13 +194,18 @@ pub fn exact_energy(p: &[f64], q: &[f64], k: usize, t: f64) -> f64 {
     }
     let mut e = 0.0;
     for a in 0..k {
-        let dx = q[a] - p[a];
-        let (vi, vj) = (p[k + a], q[k + a]);
-        let a2 = (3.0 * dx - (2.0 * vi + vj) * t) / (t * t);
-        let a3 = ((vi + vj) * t - 2.0 * dx) / (t * t * t);
-        e += 4.0 * a2 * a2 * t + 12.0 * a2 * a3 * t * t + 12.0 * a3 * a3 * t * t * t;
+        e += axis_energy(q[a] - p[a], p[k + a], q[k + a], t);
     }
     e
+}
+
+/// One axis's share of [`exact_energy`]: the integral of a(t)^2 over `[0, t]` for the move by
+/// `dx` from velocity `vi` to `vj` (`t > 0`).
+#[inline(always)]
+pub fn axis_energy(dx: f64, vi: f64, vj: f64, t: f64) -> f64 {
+    let a2 = (3.0 * dx - (2.0 * vi + vj) * t) / (t * t);
+    let a3 = ((vi + vj) * t - 2.0 * dx) / (t * t * t);
+    4.0 * a2 * a2 * t + 12.0 * a2 * a3 * t * t + 12.0 * a3 * a3 * t * t * t
 }
 
 /// Exact arc: `(T*, energy at T*)`.
@@ -289,7 +343,16 @@ mod tests {
                                 p[..k].iter().chain(&p[3..3 + k]).copied().collect(),
                                 q[..k].iter().chain(&q[3..3 + k]).copied().collect(),
                             );
-                            assert_eq!(min_time_of(&axes[..k]).to_bits(), exact_min_time(&pk, &qk, k, 2.0).to_bits());
+                            let t = exact_min_time(&pk, &qk, k, 2.0);
+                            assert_eq!(min_time_of(&axes[..k]).to_bits(), t.to_bits());
+                            // The origin names an edge whose u gives the same duration.
+                            let (t2, at) = min_time_origin_of(&axes[..k]);
+                            assert_eq!(t2.to_bits(), t.to_bits());
+                            if at == usize::MAX {
+                                assert_eq!(t, 0.0);
+                            } else {
+                                assert_eq!((1.0 / axes[at / 4].edges()[at % 4]).to_bits(), t.to_bits());
+                            }
                             checked += 1;
                         }
                     }

@@ -1,7 +1,8 @@
 //! The distinct `(x, v)` states each axis of a point set takes, and every point's state per
 //! axis. On a rectangular grid an axis has only N^2 states (16 at N = 4) while the matrix has
 //! N^(2m) arcs, so the per-axis end-acceleration windows of the exact model can be computed
-//! once per pair of states and looked up per arc (no square roots in the arc loop).
+//! once per pair of states and looked up per arc (no square roots in the arc loop), and each
+//! axis's energy once per pair and per duration that can occur.
 //!
 //! ```
 //! use phasetsp::matrix::axis_states::AxisStates;
@@ -59,6 +60,11 @@ impl AxisStates {
     /// Number of states of axis `a`.
     pub fn count(&self, a: usize) -> usize {
         self.vals[a].len()
+    }
+
+    /// The `(x, v)` of every state of axis `a`, by state number.
+    pub fn values(&self, a: usize) -> &[(f64, f64)] {
+        &self.vals[a]
     }
 
     /// Point `i`'s states, one per axis.

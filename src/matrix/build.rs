@@ -15,6 +15,7 @@ use crate::error::{check_memory, Error, Result};
 use crate::space::Points;
 use phasetsp_kernels::trajectory::{self as tj, AxisWindows};
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// Refuses an `n x n` matrix (`copies` of it) that would not fit, before allocating.
 pub fn check_fits(n: usize, copies: u128, limit: Option<u128>) -> Result<()> {
@@ -28,52 +29,120 @@ fn meta(points: &Points, spec: &CostSpec) -> MatrixMeta {
     MatrixMeta { model: Some(spec.model), cost: Some(spec.cost), amax: spec.amax, instance_id: points.id() }
 }
 
-/// Exact-model durations read from per-axis window tables, where every axis of the point set
-/// takes few states (rectangular grids) and there are at most 3 axes: the same bits as
-/// [`CostSpec::arc_both`], about three times faster on 6D N = 4.
+/// Most entries of the per-axis energy tables (32 MiB): 6D N = 4 needs 34,000 (44 distinct
+/// edges), 2D N = 8 1.2 M; beyond it energy is computed per arc at the tabulated duration.
+const ENERGY_TABLE_MAX: usize = 1 << 22;
+
+/// Exact-model arcs read from per-axis tables, where every axis of the point set takes few
+/// states (rectangular grids) and there are at most 3 axes: the end-acceleration windows per
+/// pair of axis states, and each axis's energy per pair and per window edge that can set the
+/// duration. The same bits as [`CostSpec::arc_both`], about three times faster on 6D N = 4.
 struct Tabulated {
     states: AxisStates,
     tables: Vec<Vec<AxisWindows>>,
+    /// `edge_id[a][pair][e]`: the id of edge `e` of axis `a`'s windows for `pair` among the
+    /// distinct edge values of all axes.
+    edge_id: Vec<Vec<[u32; 4]>>,
+    /// Number of distinct edge values.
+    edges: usize,
+    /// `energy[a][pair * edges + id]`: axis `a`'s energy for `pair` at the duration `1 / u_id`
+    /// (empty when not asked for or larger than [`ENERGY_TABLE_MAX`]).
+    energy: Vec<Vec<f64>>,
 }
 
 impl Tabulated {
     fn new(points: &Points, spec: &CostSpec) -> Option<Tabulated> {
+        Self::with_cap(points, spec, ENERGY_TABLE_MAX)
+    }
+    /// As `new`, tabulating energy only if its tables take at most `cap` entries.
+    fn with_cap(points: &Points, spec: &CostSpec, cap: usize) -> Option<Tabulated> {
         if spec.model != Model::Exact || points.dim() / 2 > 3 {
             return None;
         }
         let states = AxisStates::of(points)?;
         let tables = states.windows(spec.amax);
-        Some(Tabulated { states, tables })
+        let mut ids: HashMap<u64, u32> = HashMap::new();
+        let mut values = Vec::new();
+        let edge_id: Vec<Vec<[u32; 4]>> = tables
+            .iter()
+            .map(|t| {
+                t.iter()
+                    .map(|w| {
+                        w.edges().map(|u| {
+                            *ids.entry(u.to_bits()).or_insert_with(|| {
+                                values.push(u);
+                                values.len() as u32 - 1
+                            })
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        let edges = values.len();
+        let entries: usize = tables.iter().map(|t| t.len() * edges).sum();
+        let energy = if spec.cost == CostKind::Energy && entries <= cap {
+            (0..tables.len())
+                .map(|a| {
+                    let vals = states.values(a);
+                    vals.iter()
+                        .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x1 - x0, v0, v1)))
+                        .flat_map(|(dx, vi, vj)| {
+                            values.iter().map(move |&u| if u.is_finite() && u > 0.0 { tj::axis_energy(dx, vi, vj, 1.0 / u) } else { 0.0 })
+                        })
+                        .collect()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Some(Tabulated { states, tables, edge_id, edges, energy })
     }
+    /// `(time, energy)` of the arc from the point with states `si` to point `j`; the energy
+    /// is `None` where it is not tabulated.
     #[inline]
-    fn time(&self, si: &[u8], j: usize) -> f64 {
+    fn arc(&self, si: &[u8], j: usize) -> (f64, Option<f64>) {
         let sj = self.states.of_point(j);
+        let k = si.len();
+        let mut pair = [0usize; 3];
         let mut axes = [self.tables[0][0]; 3];
-        for a in 0..si.len() {
-            axes[a] = self.tables[a][si[a] as usize * self.states.count(a) + sj[a] as usize];
+        for a in 0..k {
+            pair[a] = si[a] as usize * self.states.count(a) + sj[a] as usize;
+            axes[a] = self.tables[a][pair[a]];
         }
-        tj::min_time_of(&axes[..si.len()])
+        let (t, at) = tj::min_time_origin_of(&axes[..k]);
+        if self.energy.is_empty() {
+            return (t, None);
+        }
+        if at == usize::MAX {
+            return (t, Some(0.0));
+        }
+        let id = self.edge_id[at / 4][pair[at / 4]][at % 4] as usize;
+        // Summed in exact_energy's order, from 0.0: the same bits.
+        let mut e = 0.0;
+        for a in 0..k {
+            e += self.energy[a][pair[a] * self.edges + id];
+        }
+        (t, Some(e))
     }
 }
 
 /// Fills row `i` of the time (`tr`) and, when given, energy (`er`) matrices.
 fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tabulated>, i: usize, tr: &mut [f64], mut er: Option<&mut [f64]>) {
-    let p = points.point(i);
-    let k = points.dim() / 2;
     match tab {
         Some(tab) => {
             let si = tab.states.of_point(i);
             for j in 0..tr.len() {
                 if i != j {
-                    let t = tab.time(si, j);
+                    let (t, e) = tab.arc(si, j);
                     tr[j] = t;
                     if let Some(er) = er.as_deref_mut() {
-                        er[j] = tj::exact_energy(p, points.point(j), k, t);
+                        er[j] = e.unwrap_or_else(|| tj::exact_energy(points.point(i), points.point(j), points.dim() / 2, t));
                     }
                 }
             }
         }
         None => {
+            let p = points.point(i);
             for j in 0..tr.len() {
                 if i != j {
                     let (t, e) = spec.arc_both(p, points.point(j));
@@ -110,7 +179,7 @@ pub fn build_both(points: &Points, spec: &CostSpec, limit: Option<u128>) -> Resu
     let mut t = vec![0.0f64; n * n];
     let mut e = vec![0.0f64; n * n];
     let both = CostSpec { cost: CostKind::Energy, ..*spec };
-    let tab = Tabulated::new(points, spec);
+    let tab = Tabulated::new(points, &both);
     t.par_chunks_mut(n.max(1))
         .zip(e.par_chunks_mut(n.max(1)))
         .enumerate()
@@ -146,6 +215,18 @@ mod tests {
                     assert_eq!(e.data()[i * np + j].to_bits(), want_e, "{m}D N={n} energy {i}->{j}");
                     assert_eq!(be.data()[i * np + j].to_bits(), want_e);
                 }
+            }
+        }
+        // Past the energy tables' cap the durations stay tabulated and energy is left to the
+        // per-arc integral (what `fill_row` then computes).
+        let pts = Points::grid(4, 3, GridKind::Rect, 0, None).unwrap();
+        let energy = CostSpec::new(Model::Exact, CostKind::Energy, 2.0).unwrap();
+        let (full, none) = (Tabulated::new(&pts, &energy).unwrap(), Tabulated::with_cap(&pts, &energy, 0).unwrap());
+        for i in 0..pts.len() {
+            for j in (0..pts.len()).filter(|&j| j != i) {
+                let ((t, e), (t0, e0)) = (full.arc(full.states.of_point(i), j), none.arc(none.states.of_point(i), j));
+                assert_eq!((t.to_bits(), e0), (t0.to_bits(), None));
+                assert_eq!(e.map(f64::to_bits), Some(energy.arc(pts.point(i), pts.point(j)).to_bits()));
             }
         }
         // Random grids and the paper model are evaluated per arc.
