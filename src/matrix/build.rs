@@ -36,7 +36,8 @@ const ENERGY_TABLE_MAX: usize = 1 << 22;
 /// Exact-model arcs read from per-axis tables, where every axis of the point set takes few
 /// states (rectangular grids) and there are at most 3 axes: the end-acceleration windows per
 /// pair of axis states, and each axis's energy per pair and per window edge that can set the
-/// duration. The same bits as [`CostSpec::arc_both`], about three times faster on 6D N = 4.
+/// duration. The same bits as [`CostSpec::arc_both`], and on 6D N = 4 about twice as fast
+/// (time 434 -> 222 ms, energy 586 -> 265 ms; `perf/runs/2026-12-16-vm-bench-4`).
 struct Tabulated {
     states: AxisStates,
     tables: Vec<Vec<AxisWindows>>,
