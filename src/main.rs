@@ -274,11 +274,7 @@ fn run(cli: Cli) -> Result<()> {
             set_threads(s.threads)?;
             let i = inst.resolve()?;
             let obj = s.objective.unwrap_or(i.default_objective);
-            let mut opt = options(&s, inst.seed, inst.limit())?;
-            if let Start::Given(_) = opt.start {
-                let text = std::fs::read_to_string(&s.start)?;
-                opt.start = Start::Given(given_order(&text, &s.start, &i)?);
-            }
+            let opt = options(&s, inst.seed, inst.limit(), &i)?;
             let r = search::run(&i.matrix, obj, method, &opt)?;
             if s.json {
                 let mut v = with_instance(serde_json::to_value(&r)?, &i);
@@ -377,16 +373,16 @@ fn given_order(text: &str, name: &str, i: &Instance) -> Result<Vec<u32>> {
     Ok(order)
 }
 
-fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>) -> Result<Options> {
+fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>, i: &Instance) -> Result<Options> {
     let start = match s.start.as_str() {
         "auto" => Start::Auto,
         "nn" => Start::Nn,
         "mixed" => Start::Mixed,
         "random" => Start::Random,
         f => {
-            // Parsed once the instance is known (`given_order`); read here to fail early.
-            std::fs::read_to_string(f).with_context(|| format!("--start {f}: not auto, nn, mixed, random or a readable file"))?;
-            Start::Given(Vec::new())
+            let text =
+                std::fs::read_to_string(f).with_context(|| format!("--start {f}: not auto, nn, mixed, random or a readable file"))?;
+            Start::Given(given_order(&text, f, i)?)
         }
     };
     let stop = Stop::new();

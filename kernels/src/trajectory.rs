@@ -38,30 +38,16 @@ fn window(c: f64, d: f64, amax: f64) -> Window {
     }
 }
 
-/// Largest `u` in the intersection of the windows: start at the smallest top and drop to the
-/// lower edge of any gap it falls into, until no gap contains it.
+/// Largest `u` in the intersection of the windows.
 #[inline(always)]
 fn largest_feasible(ws: &[Window]) -> f64 {
-    let mut u = f64::INFINITY;
-    for w in ws {
-        u = u.min(w.top);
-    }
-    loop {
-        let mut moved = false;
-        for w in ws {
-            if u > w.lo && u < w.hi {
-                u = w.lo;
-                moved = true;
-            }
-        }
-        if !moved {
-            return u;
-        }
-    }
+    largest_feasible_origin(ws).0
 }
 
-/// [`largest_feasible`] and where its value comes from: `2 w + 0` for window `w`'s top, `2 w + 1`
-/// for its gap's lower edge (`usize::MAX` when no window bounds it). The value is the same.
+/// Largest `u` in the intersection of the windows: start at the smallest top and drop to the
+/// lower edge of any gap it falls into, until no gap contains it. Also says where the value
+/// comes from: `2 w + 0` for window `w`'s top, `2 w + 1` for its gap's lower edge
+/// (`usize::MAX` when no window bounds it).
 #[inline(always)]
 fn largest_feasible_origin(ws: &[Window]) -> (f64, usize) {
     let (mut u, mut at) = (f64::INFINITY, usize::MAX);
@@ -152,18 +138,7 @@ impl AxisWindows {
 /// spaces): bit for bit what [`exact_min_time`] gives for the same moves.
 #[inline]
 pub fn min_time_of(axes: &[AxisWindows]) -> f64 {
-    debug_assert!(axes.len() <= 3);
-    let mut ws = [Window { lo: 0.0, hi: 0.0, top: 0.0 }; 6];
-    for (a, w) in axes.iter().enumerate() {
-        ws[2 * a] = w.0[0];
-        ws[2 * a + 1] = w.0[1];
-    }
-    let u = largest_feasible(&ws[..2 * axes.len()]);
-    if u.is_infinite() {
-        0.0
-    } else {
-        1.0 / u
-    }
+    min_time_origin_of(axes).0
 }
 
 /// [`min_time_of`] and the edge that sets it: `4 a + e` for axis `a` and its edge `e` in the
