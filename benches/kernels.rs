@@ -27,9 +27,6 @@ fn matrix_build(c: &mut Criterion) {
         g.throughput(Throughput::Elements(arcs));
         for model in [Model::Exact, Model::Paper] {
             for cost in [CostKind::Time, CostKind::Energy] {
-                if model == Model::Paper && n == 4 {
-                    continue; // The published schedule is ~50x slower; N=3 shows the ratio.
-                }
                 g.bench_function(BenchmarkId::new(format!("6D_N{n}"), format!("{model:?}_{cost:?}")), |b| {
                     b.iter(|| build(&p, &spec(model, cost), None).unwrap())
                 });
@@ -41,11 +38,14 @@ fn matrix_build(c: &mut Criterion) {
     }
 }
 
-/// Exact-model durations of the first 64 rows of 6D N=4 (262,080 arcs), per arc from the
-/// points against from per-axis window tables (what `build` uses on rectangular grids).
+/// Durations of the first 64 rows of 6D N=4 (262,080 arcs), per arc from the points against
+/// from per-axis tables (what `build` uses on rectangular grids): the exact model's windows,
+/// and the paper model's steps of its duration search.
 fn arc_time(c: &mut Criterion) {
     use phasetsp::matrix::axis_states::AxisStates;
-    use phasetsp_kernels::trajectory::{exact_min_time, min_time_of};
+    use phasetsp_kernels::trajectory::{
+        exact_min_time, min_time_of, paper_time, paper_time_of, PaperAxisSteps, PaperLadder, PaperSchedule, LADDER,
+    };
     let p = Points::grid(6, 4, GridKind::Rect, 0, None).unwrap();
     let (n, rows) = (p.len(), 64);
     let states = AxisStates::of(&p).unwrap();
@@ -68,6 +68,37 @@ fn arc_time(c: &mut Criterion) {
                     let (si, sj) = (states.of_point(i), states.of_point(j));
                     let axes: [_; 3] = std::array::from_fn(|a| tables[a][si[a] as usize * states.count(a) + sj[a] as usize]);
                     min_time_of(&axes)
+                })
+                .sum::<f64>()
+        })
+    });
+    let ladder = PaperLadder::new(PaperSchedule::SIX_D);
+    let steps: Vec<Vec<PaperAxisSteps>> = (0..3)
+        .map(|a| {
+            let vals = states.values(a);
+            vals.iter()
+                .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x0, v0, x1, v1)))
+                .map(|(x0, v0, x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, 2.0, &ladder, LADDER - 1))
+                .collect()
+        })
+        .collect();
+    g.bench_function("paper_per_arc", |b| {
+        b.iter(|| {
+            (0..rows)
+                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                .map(|(i, j)| paper_time(p.point(i), p.point(j), 3, 2.0, PaperSchedule::SIX_D))
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("paper_tabulated", |b| {
+        b.iter(|| {
+            (0..rows)
+                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let (si, sj) = (states.of_point(i), states.of_point(j));
+                    let axes: [_; 3] = std::array::from_fn(|a| &steps[a][si[a] as usize * states.count(a) + sj[a] as usize]);
+                    paper_time_of(&axes, &ladder, LADDER - 1)
+                        .unwrap_or_else(|| paper_time(p.point(i), p.point(j), 3, 2.0, PaperSchedule::SIX_D))
                 })
                 .sum::<f64>()
         })

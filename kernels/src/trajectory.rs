@@ -238,16 +238,20 @@ fn paper_coeffs(x0: f64, v0: f64, x1: f64, v1: f64, dt: f64) -> (f64, f64) {
     (a2, a3)
 }
 
+/// The larger end acceleration of one axis's move at `dt`, in the published arithmetic.
+#[inline(always)]
+fn paper_axis_accel(x0: f64, v0: f64, x1: f64, v1: f64, dt: f64) -> f64 {
+    let (a2, a3) = paper_coeffs(x0, v0, x1, v1, dt);
+    let acc0 = 2.0 * a2 + 6.0 * a3 * 0.0;
+    let acc1 = 2.0 * a2 + 6.0 * a3 * dt;
+    0.0f64.max(acc0.abs()).max(acc1.abs())
+}
+
+/// Whether some axis exceeds `amax` at `dt`: the published test (the largest end acceleration
+/// over all axes against the limit), which is the same as asking each axis on its own.
 #[inline(always)]
 fn paper_violated(p: &[f64], q: &[f64], k: usize, dt: f64, amax: f64) -> bool {
-    let mut m: f64 = 0.0;
-    for a in 0..k {
-        let (a2, a3) = paper_coeffs(p[a], p[k + a], q[a], q[k + a], dt);
-        let acc0 = 2.0 * a2 + 6.0 * a3 * 0.0;
-        let acc1 = 2.0 * a2 + 6.0 * a3 * dt;
-        m = m.max(acc0.abs()).max(acc1.abs());
-    }
-    m > amax
+    (0..k).any(|a| paper_axis_accel(p[a], p[k + a], q[a], q[k + a], dt) > amax)
 }
 
 /// The published code's duration: grow by `up` until feasible, step back once, grow by `fine`.
@@ -261,6 +265,92 @@ pub fn paper_time(p: &[f64], q: &[f64], k: usize, amax: f64, s: PaperSchedule) -
         dt *= s.fine;
     }
     dt
+}
+
+/// Steps of the published duration search, as a table: `coarse[i]` is `dt0 * up^i` and
+/// `fine[i][j]` is `coarse[i] * back * fine^j` (`j < FINE_STEPS`), each by the same repeated
+/// multiplications as [`paper_time`], so the same bits.
+pub struct PaperLadder {
+    /// The coarse steps, `LADDER` of them.
+    pub coarse: Vec<f64>,
+    /// The first fine steps after each coarse one.
+    pub fine: Vec<[f64; FINE_STEPS]>,
+}
+
+/// Steps of each phase of [`PaperLadder`] (at 6D's 1.1 the coarse steps reach 1.5 * 1.1^63,
+/// about 600 s; durations on grids in [-1, 1] stay below 5 s).
+pub const LADDER: usize = 64;
+
+impl PaperLadder {
+    /// The ladder of a schedule.
+    pub fn new(s: PaperSchedule) -> PaperLadder {
+        let mut coarse = vec![0.0; LADDER];
+        let mut dt = s.dt0;
+        for c in &mut coarse {
+            *c = dt;
+            dt *= s.up;
+        }
+        let fine = coarse
+            .iter()
+            .map(|&c| {
+                let mut f = [0.0; FINE_STEPS];
+                let mut dt = c * s.back;
+                for x in &mut f {
+                    *x = dt;
+                    dt *= s.fine;
+                }
+                f
+            })
+            .collect();
+        PaperLadder { coarse, fine }
+    }
+}
+
+/// Fine steps looked at by [`PaperAxisSteps`]: the fine search starts one step (0.9) below a
+/// feasible coarse step and grows by 1.02-1.04, so it ends within about 6 steps unless it
+/// steps past a narrow window; past these [`paper_time_of`] leaves the arc to the search.
+pub const FINE_STEPS: usize = 16;
+
+/// Where along a [`PaperLadder`] one axis's move keeps to the limit: bit `i` of `coarse` when
+/// `coarse[i]` does, bit `j < FINE_STEPS` of `fine[i]` when `fine[i][j]` does (filled only for
+/// the coarse steps `i <= hi` it keeps to the limit at; the others are never read).
+#[derive(Clone, Debug)]
+pub struct PaperAxisSteps {
+    coarse: u64,
+    fine: [u16; LADDER],
+}
+
+impl PaperAxisSteps {
+    /// The steps of the move `(x0, v0) -> (x1, v1)`, fine steps after coarse steps up to `hi`.
+    pub fn new(x0: f64, v0: f64, x1: f64, v1: f64, amax: f64, ladder: &PaperLadder, hi: usize) -> PaperAxisSteps {
+        let ok = |dt: f64| paper_axis_accel(x0, v0, x1, v1, dt) <= amax;
+        let mask = |steps: &[f64]| steps.iter().enumerate().fold(0u64, |m, (b, &dt)| if ok(dt) { m | 1 << b } else { m });
+        let coarse = mask(&ladder.coarse);
+        let mut fine = [0u16; LADDER];
+        for (i, f) in fine.iter_mut().enumerate().take(hi.min(LADDER - 1) + 1) {
+            if coarse >> i & 1 == 1 {
+                *f = mask(&ladder.fine[i]) as u16;
+            }
+        }
+        PaperAxisSteps { coarse, fine }
+    }
+    /// The first coarse step this move keeps to the limit at (`LADDER` if none).
+    pub fn first_coarse(&self) -> usize {
+        self.coarse.trailing_zeros() as usize
+    }
+}
+
+/// [`paper_time`] from the axes' steps: the first coarse step where every axis keeps to the
+/// limit, then the first fine step after it where they all do. `None` where the search leaves
+/// the table (past `hi` or the ladder's end): then [`paper_time`] must run.
+#[inline]
+pub fn paper_time_of(axes: &[&PaperAxisSteps], ladder: &PaperLadder, hi: usize) -> Option<f64> {
+    let i = axes.iter().fold(u64::MAX, |m, a| m & a.coarse).trailing_zeros() as usize;
+    if i > hi || i >= LADDER {
+        return None;
+    }
+    let j = axes.iter().fold(u16::MAX, |m, a| m & a.fine[i]).trailing_zeros() as usize;
+    (j < FINE_STEPS).then(|| ladder.fine[i][j])
 }
 
 /// The published code's 2D energy: `T * mean a(t)^2` over the 21 samples `t = i T / 20`.
@@ -335,6 +425,48 @@ mod tests {
             }
         }
         assert_eq!(checked, 3 * 6usize.pow(4));
+    }
+
+    /// The tabulated published search gives the very same duration as the search itself, for
+    /// both schedules and 1 to 3 axes; past `hi` it says so rather than guess.
+    #[test]
+    fn tabulated_paper_steps_match_the_published_search() {
+        let vals = [-1.0, -0.3, 0.0, 0.1, 0.7, 1.0];
+        let (mut checked, mut left) = (0, 0);
+        for s in [PaperSchedule::TWO_D, PaperSchedule::SIX_D] {
+            let ladder = PaperLadder::new(s);
+            for hi in [2, LADDER - 1] {
+                for &x0 in &vals {
+                    for &v0 in &vals {
+                        for &x1 in &vals {
+                            for &v1 in &vals {
+                                let (p, q) = ([x0, 0.2, -0.5, v0, v1, 0.0], [x1, x0, -0.5, v1, 0.3, 0.0]);
+                                let axes: Vec<_> =
+                                    (0..3).map(|a| PaperAxisSteps::new(p[a], p[3 + a], q[a], q[3 + a], 2.0, &ladder, hi)).collect();
+                                for k in 1..=3 {
+                                    let (pk, qk): (Vec<f64>, Vec<f64>) = (
+                                        p[..k].iter().chain(&p[3..3 + k]).copied().collect(),
+                                        q[..k].iter().chain(&q[3..3 + k]).copied().collect(),
+                                    );
+                                    let refs: Vec<&PaperAxisSteps> = axes[..k].iter().collect();
+                                    match paper_time_of(&refs, &ladder, hi) {
+                                        Some(t) => {
+                                            assert_eq!(t.to_bits(), paper_time(&pk, &qk, k, 2.0, s).to_bits());
+                                            checked += 1;
+                                        }
+                                        None => {
+                                            assert!(hi < LADDER - 1, "left the full table");
+                                            left += 1;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 3 * 6usize.pow(4) && left > 0, "{checked} checked, {left} left to the search");
     }
 
     #[test]

@@ -60,26 +60,41 @@ impl CostSpec {
         }
     }
 
-    /// `(time, energy)` of the arc `p -> q`.
+    /// `(time, energy)` of the arc `p -> q` (energy 0 when the cost is time).
     #[inline]
     pub fn arc_both(&self, p: &[f64], q: &[f64]) -> (f64, f64) {
+        let t = self.time(p, q);
+        let e = if self.cost == CostKind::Energy { self.energy_at(p, q, t) } else { 0.0 };
+        (t, e)
+    }
+
+    /// Duration of the arc `p -> q`.
+    #[inline]
+    pub fn time(&self, p: &[f64], q: &[f64]) -> f64 {
         let k = p.len() / 2;
         match self.model {
-            Model::Exact => {
-                let t = tj::exact_min_time(p, q, k, self.amax);
-                let e = if self.cost == CostKind::Energy { tj::exact_energy(p, q, k, t) } else { 0.0 };
-                (t, e)
-            }
-            Model::Paper => {
-                let sched = if k == 1 { tj::PaperSchedule::TWO_D } else { tj::PaperSchedule::SIX_D };
-                let t = tj::paper_time(p, q, k, self.amax, sched);
-                let e = match (self.cost, k) {
-                    (CostKind::Time, _) => 0.0,
-                    (CostKind::Energy, 1) => tj::paper_energy_2d(p, q, t),
-                    (CostKind::Energy, _) => tj::paper_energy_nd(p, q, k, t),
-                };
-                (t, e)
-            }
+            Model::Exact => tj::exact_min_time(p, q, k, self.amax),
+            Model::Paper => tj::paper_time(p, q, k, self.amax, Self::paper_schedule(k)),
+        }
+    }
+
+    /// Energy of the arc `p -> q` run in `t` (its duration).
+    #[inline]
+    pub fn energy_at(&self, p: &[f64], q: &[f64], t: f64) -> f64 {
+        let k = p.len() / 2;
+        match (self.model, k) {
+            (Model::Exact, _) => tj::exact_energy(p, q, k, t),
+            (Model::Paper, 1) => tj::paper_energy_2d(p, q, t),
+            (Model::Paper, _) => tj::paper_energy_nd(p, q, k, t),
+        }
+    }
+
+    /// The published duration search's schedule for `k` axes (2D's for one, 6D's otherwise).
+    pub fn paper_schedule(k: usize) -> tj::PaperSchedule {
+        if k == 1 {
+            tj::PaperSchedule::TWO_D
+        } else {
+            tj::PaperSchedule::SIX_D
         }
     }
 

@@ -2,7 +2,8 @@
 //! axis. On a rectangular grid an axis has only N^2 states (16 at N = 4) while the matrix has
 //! N^(2m) arcs, so the per-axis end-acceleration windows of the exact model can be computed
 //! once per pair of states and looked up per arc (no square roots in the arc loop), and each
-//! axis's energy once per pair and per duration that can occur.
+//! axis's energy once per pair and per duration that can occur; so can, for the paper model,
+//! the steps of its duration search at which each axis keeps to the limit.
 //!
 //! ```
 //! use phasetsp::matrix::axis_states::AxisStates;

@@ -1,4 +1,6 @@
 //! Parallel construction of the cost matrix from points (rayon over rows, kernels per arc).
+//! On rectangular grids (few states per axis, at most 3 axes) both models read each axis's
+//! part of an arc from tables built once per pair of axis states: the same bits, faster.
 //!
 //! ```
 //! use phasetsp::{cost::*, matrix::build::build, space::*};
@@ -13,7 +15,7 @@ use super::{CostMatrix, MatrixMeta};
 use crate::cost::{CostKind, CostSpec, Model};
 use crate::error::{check_memory, Error, Result};
 use crate::space::Points;
-use phasetsp_kernels::trajectory::{self as tj, AxisWindows};
+use phasetsp_kernels::trajectory::{self as tj, AxisWindows, PaperAxisSteps, PaperLadder, LADDER};
 use rayon::prelude::*;
 use std::collections::HashMap;
 
@@ -127,17 +129,101 @@ impl Tabulated {
     }
 }
 
+/// Coarse steps past the largest first feasible one of any axis move for which
+/// [`PaperTabulated`] tabulates the fine search (an arc's first common step is at least its
+/// axes' largest first one, and equal unless some axis steps out of its limit again).
+const PAPER_HI_MARGIN: usize = 4;
+
+/// Paper-model durations read from per-axis tables on the same grids: for every pair of axis
+/// states, the steps of the published duration search at which that axis keeps to the limit
+/// ([`PaperAxisSteps`]). The same bits as [`CostSpec::arc_both`] (arcs whose search leaves the
+/// table run it); energy is then evaluated per arc at that duration.
+struct PaperTabulated {
+    states: AxisStates,
+    ladder: PaperLadder,
+    /// The last coarse step with fine steps tabulated.
+    hi: usize,
+    /// `steps[a][s * count(a) + t]`: axis `a`'s move from state `s` to state `t`.
+    steps: Vec<Vec<PaperAxisSteps>>,
+}
+
+impl PaperTabulated {
+    fn new(points: &Points, spec: &CostSpec) -> Option<PaperTabulated> {
+        Self::with_hi(points, spec, None)
+    }
+    /// As `new`, with the fine steps tabulated up to coarse step `hi` where given.
+    fn with_hi(points: &Points, spec: &CostSpec, hi: Option<usize>) -> Option<PaperTabulated> {
+        let k = points.dim() / 2;
+        if spec.model != Model::Paper || k > 3 {
+            return None;
+        }
+        let states = AxisStates::of(points)?;
+        let ladder = PaperLadder::new(CostSpec::paper_schedule(k));
+        let moves = |a: usize, hi: usize| -> Vec<PaperAxisSteps> {
+            let vals = states.values(a);
+            let ladder = &ladder;
+            vals.iter()
+                .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, spec.amax, ladder, hi)))
+                .collect()
+        };
+        // First the coarse steps alone, to know how far the fine ones are needed.
+        let first = (0..k).flat_map(|a| moves(a, 0)).map(|s| s.first_coarse()).filter(|&f| f < LADDER).max()?;
+        let hi = hi.unwrap_or(first + PAPER_HI_MARGIN).min(LADDER - 1);
+        let steps = (0..k).map(|a| moves(a, hi)).collect();
+        Some(PaperTabulated { states, ladder, hi, steps })
+    }
+    /// The duration from the point with states `si` to point `j`, if the table holds it.
+    #[inline]
+    fn time(&self, si: &[u8], j: usize) -> Option<f64> {
+        let sj = self.states.of_point(j);
+        let k = si.len();
+        let mut axes = [&self.steps[0][0]; 3];
+        for a in 0..k {
+            axes[a] = &self.steps[a][si[a] as usize * self.states.count(a) + sj[a] as usize];
+        }
+        tj::paper_time_of(&axes[..k], &self.ladder, self.hi)
+    }
+}
+
+/// The per-axis tables of a point set, where it has them.
+enum Tables {
+    Exact(Tabulated),
+    Paper(PaperTabulated),
+}
+
+impl Tables {
+    fn new(points: &Points, spec: &CostSpec) -> Option<Tables> {
+        match spec.model {
+            Model::Exact => Tabulated::new(points, spec).map(Tables::Exact),
+            Model::Paper => PaperTabulated::new(points, spec).map(Tables::Paper),
+        }
+    }
+}
+
 /// Fills row `i` of the time (`tr`) and, when given, energy (`er`) matrices.
-fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tabulated>, i: usize, tr: &mut [f64], mut er: Option<&mut [f64]>) {
+fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tables>, i: usize, tr: &mut [f64], mut er: Option<&mut [f64]>) {
     match tab {
-        Some(tab) => {
+        Some(Tables::Exact(tab)) => {
             let si = tab.states.of_point(i);
             for j in 0..tr.len() {
                 if i != j {
                     let (t, e) = tab.arc(si, j);
                     tr[j] = t;
                     if let Some(er) = er.as_deref_mut() {
-                        er[j] = e.unwrap_or_else(|| tj::exact_energy(points.point(i), points.point(j), points.dim() / 2, t));
+                        er[j] = e.unwrap_or_else(|| spec.energy_at(points.point(i), points.point(j), t));
+                    }
+                }
+            }
+        }
+        Some(Tables::Paper(tab)) => {
+            let (si, p) = (tab.states.of_point(i), points.point(i));
+            for j in 0..tr.len() {
+                if i != j {
+                    let q = points.point(j);
+                    let t = tab.time(si, j).unwrap_or_else(|| spec.time(p, q));
+                    tr[j] = t;
+                    if let Some(er) = er.as_deref_mut() {
+                        er[j] = spec.energy_at(p, q, t);
                     }
                 }
             }
@@ -162,7 +248,7 @@ pub fn build(points: &Points, spec: &CostSpec, limit: Option<u128>) -> Result<Co
     let n = points.len();
     check_fits(n, 1, limit)?;
     let mut data = vec![0.0f64; n * n];
-    let tab = Tabulated::new(points, spec);
+    let tab = Tables::new(points, spec);
     match spec.cost {
         CostKind::Time => data.par_chunks_mut(n.max(1)).enumerate().for_each(|(i, row)| fill_row(points, spec, tab.as_ref(), i, row, None)),
         CostKind::Energy => data
@@ -180,7 +266,7 @@ pub fn build_both(points: &Points, spec: &CostSpec, limit: Option<u128>) -> Resu
     let mut t = vec![0.0f64; n * n];
     let mut e = vec![0.0f64; n * n];
     let both = CostSpec { cost: CostKind::Energy, ..*spec };
-    let tab = Tabulated::new(points, &both);
+    let tab = Tables::new(points, &both);
     t.par_chunks_mut(n.max(1))
         .zip(e.par_chunks_mut(n.max(1)))
         .enumerate()
@@ -230,10 +316,43 @@ mod tests {
                 assert_eq!(e.map(f64::to_bits), Some(energy.arc(pts.point(i), pts.point(j)).to_bits()));
             }
         }
-        // Random grids and the paper model are evaluated per arc.
+        // Random grids are evaluated per arc, under both models.
         let random = Points::grid(6, 3, GridKind::Random, 1, None).unwrap();
-        assert!(Tabulated::new(&random, &CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap()).is_none());
-        let rect = Points::grid(6, 3, GridKind::Rect, 0, None).unwrap();
-        assert!(Tabulated::new(&rect, &CostSpec::new(Model::Paper, CostKind::Time, 2.0).unwrap()).is_none());
+        for model in [Model::Exact, Model::Paper] {
+            assert!(Tables::new(&random, &CostSpec::new(model, CostKind::Time, 2.0).unwrap()).is_none());
+        }
+    }
+
+    /// The paper model on rectangular grids: every entry, time and energy, alone and both at
+    /// once, has the bits of the published search run per arc (both schedules: 2D, and 4D
+    /// and 6D; also at another limit). With the fine steps tabulated only after the first
+    /// coarse step, most arcs leave the table and run the search: the same bits again.
+    #[test]
+    fn paper_tabulated_build_matches_every_arc() {
+        for (m, n, amax) in [(2, 5, 2.0), (4, 3, 2.0), (6, 3, 2.0), (6, 3, 0.7)] {
+            let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
+            let time = CostSpec::new(Model::Paper, CostKind::Time, amax).unwrap();
+            let energy = CostSpec { cost: CostKind::Energy, ..time };
+            assert!(matches!(Tables::new(&pts, &time), Some(Tables::Paper(_))), "{m}D N={n}");
+            let (t, e) = (build(&pts, &time, None).unwrap(), build(&pts, &energy, None).unwrap());
+            let (bt, be) = build_both(&pts, &time, None).unwrap();
+            let low = PaperTabulated::with_hi(&pts, &time, Some(0)).unwrap();
+            let (np, mut left) = (pts.len(), 0);
+            for i in 0..np {
+                for j in (0..np).filter(|&j| j != i) {
+                    let (p, q) = (pts.point(i), pts.point(j));
+                    let (want_t, want_e) = (time.arc(p, q).to_bits(), energy.arc(p, q).to_bits());
+                    assert_eq!(t.data()[i * np + j].to_bits(), want_t, "{m}D N={n} time {i}->{j}");
+                    assert_eq!(bt.data()[i * np + j].to_bits(), want_t);
+                    assert_eq!(e.data()[i * np + j].to_bits(), want_e, "{m}D N={n} energy {i}->{j}");
+                    assert_eq!(be.data()[i * np + j].to_bits(), want_e);
+                    match low.time(low.states.of_point(i), j) {
+                        Some(t) => assert_eq!(t.to_bits(), want_t),
+                        None => left += 1,
+                    }
+                }
+            }
+            assert!(left > 0, "{m}D N={n}: no arc left the cut table");
+        }
     }
 }
