@@ -344,6 +344,10 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
             let g1 = cut - cost(a, e);
             for &f in &nb.ins[b as usize] {
                 let pf = pos(f);
+                // Three in four candidates lie on the wrong side: checked before any cost.
+                if pf < pe || pf > last {
+                    continue;
+                }
                 if nb.prune && g1 + t.pre.arc[pf] - cost(f, b) <= 0.0 {
                     continue;
                 }
@@ -364,6 +368,9 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
             let g1 = cut - cost(a, g);
             for &x in &nb.ins[e as usize] {
                 let px = pos(x);
+                if px >= j {
+                    continue;
+                }
                 if nb.prune && g1 + t.pre.arc[px] - cost(x, e) <= 0.0 {
                     continue;
                 }
@@ -384,6 +391,9 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
             let g1 = cut - cost(a, b);
             for &d in &nb.ins[g as usize] {
                 let pd = pos(d);
+                if pd < pb || pd >= k {
+                    continue;
+                }
                 if nb.prune && g1 + t.pre.arc[pd] - cost(d, g) <= 0.0 {
                     continue;
                 }
