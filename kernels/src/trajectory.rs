@@ -277,8 +277,9 @@ pub struct PaperLadder {
     pub fine: Vec<[f64; FINE_STEPS]>,
 }
 
-/// Steps of each phase of [`PaperLadder`] (at 6D's 1.1 the coarse steps reach 1.5 * 1.1^63,
-/// about 600 s; durations on grids in [-1, 1] stay below 5 s).
+/// Coarse steps of [`PaperLadder`] (at 6D's 1.1 they reach 1.5 * 1.1^63, about 600 s; on
+/// grids in [-1, 1] at a_max 2 durations stay below 5 s, and a search that goes past the
+/// ladder, at a tiny a_max, runs per arc).
 pub const LADDER: usize = 64;
 
 impl PaperLadder {
