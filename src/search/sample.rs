@@ -1,13 +1,15 @@
 //! Uniform random paths (Fisher-Yates on xoshiro, the kernel's division-free shuffle), streamed into a [`Distribution`]: count,
 //! mean, sd, min, max, histogram; the best path; optionally the first costs kept for Q-Q plots.
 //! Chunk `c` of samples draws from `task_rng(seed, c)`, so results do not depend on threads.
+//! Many samples over few distinct costs read a byte copy of the matrix: the same sums.
 
 use super::{stop, task_rng, Options, RunStats, SearchResult};
 use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
 use crate::stats::Distribution;
-use phasetsp_kernels::path_cost::shuffle;
+use phasetsp_kernels::classed::Classed;
+use phasetsp_kernels::path_cost::{path_cost_of, shuffle, tour_cost_of, ArcCost, Dense};
 use rand::seq::SliceRandom;
 use rand::RngCore;
 use rayon::prelude::*;
@@ -19,6 +21,9 @@ type Chunk = (Distribution, f64, Vec<u32>, Vec<f64>);
 
 /// Samples per parallel chunk.
 pub const CHUNK: u64 = 8192;
+/// Arc reads per matrix entry above which sampling reads a byte copy of the costs (building
+/// it reads every entry once).
+const BYTE_COPY_READS: u64 = 8;
 
 /// A uniformly random order of `0..n` for run `r`.
 pub fn random_order(n: usize, seed: u64, r: u64) -> Vec<u32> {
@@ -43,59 +48,27 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let (lo, hi) = (pm - 8.0 * ps, pm + 8.0 * ps);
     let chunks = total.div_ceil(CHUNK);
     let pb = stop::progress(opt.progress, chunks, "sample");
-    let keep = opt.keep_samples as u64;
-    // Batches of chunks, so that a deadline (equal-time comparisons) is noticed promptly.
-    let batch = 4 * rayon::current_num_threads() as u64;
-    let mut parts: Vec<Option<Chunk>> = Vec::new();
-    let mut next = 0;
-    while next < chunks && !opt.stop.done() {
-        let end = (next + batch).min(chunks);
-        let done: Vec<_> = (next..end)
-            .into_par_iter()
-            .map(|c| {
-                let mut rng = task_rng(opt.seed ^ SALT, c);
-                let mut d = Distribution::new(lo, hi, opt.bins);
-                let mut perm: Vec<u32> = (0..n as u32).collect();
-                let mut best = (f64::INFINITY, Vec::new());
-                let mut kept = Vec::new();
-                let count = CHUNK.min(total - c * CHUNK);
-                for s in 0..count {
-                    shuffle(&mut perm, || rng.next_u64());
-                    let v = path::cost(m, obj, &perm);
-                    d.push(v);
-                    if v < best.0 {
-                        best = (v, perm.clone());
-                    }
-                    if c * CHUNK + s < keep {
-                        kept.push(v);
-                    }
-                }
-                pb.inc(1);
-                Some((d, best.0, best.1, kept))
-            })
-            .collect();
-        parts.extend(done);
-        next = end;
-    }
-    if next < chunks {
-        parts.push(None);
-    }
+    // Where the costs take few values and the paths are many, they are read from a byte copy
+    // (`Classed`: the same values, an eighth of the memory, so the random reads stay in cache).
+    let dense = Dense { c: m.data(), n };
+    let worth = total.saturating_mul(n as u64) >= BYTE_COPY_READS * (n as u64).pow(2);
+    let room = crate::error::check_memory("", (n as u128).pow(2), opt.max_memory).is_ok();
+    let classed = if worth && room { Classed::new(&dense) } else { None };
+    let (parts, next) = match &classed {
+        Some(k) => sample_chunks(k, obj, opt, (lo, hi), chunks, &pb),
+        None => sample_chunks(&dense, obj, opt, (lo, hi), chunks, &pb),
+    };
     pb.finish_and_clear();
+    let stopped = next < chunks;
     let mut dist = Distribution::new(lo, hi, opt.bins);
     let mut best = (f64::INFINITY, Vec::new());
     let mut kept = Vec::new();
-    let mut stopped = false;
-    for p in parts {
-        match p {
-            Some((d, c, o, k)) => {
-                dist.merge(&d);
-                if c < best.0 {
-                    best = (c, o);
-                }
-                kept.extend(k);
-            }
-            None => stopped = true,
+    for (d, c, o, k) in parts {
+        dist.merge(&d);
+        if c < best.0 {
+            best = (c, o);
         }
+        kept.extend(k);
     }
     let s = dist.summary();
     let mut r = SearchResult::basic("sample", m, obj, best.0, best.1, t0.elapsed().as_secs_f64());
@@ -108,4 +81,89 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     r.samples = kept;
     r.interrupted = stopped;
     Ok(r)
+}
+
+/// Samples chunk after chunk (in parallel batches, so that a deadline is noticed promptly)
+/// with the costs `c`; returns the chunks done, in order, and how many.
+fn sample_chunks<C: ArcCost + Sync>(
+    c: &C,
+    obj: Objective,
+    opt: &Options,
+    (lo, hi): (f64, f64),
+    chunks: u64,
+    pb: &indicatif::ProgressBar,
+) -> (Vec<Chunk>, u64) {
+    let n = c.len();
+    let total = opt.samples;
+    let keep = opt.keep_samples as u64;
+    let batch = 4 * rayon::current_num_threads() as u64;
+    let cost = |perm: &[u32]| match obj {
+        Objective::Path => path_cost_of(c, perm),
+        Objective::Tour => tour_cost_of(c, perm),
+    };
+    let mut parts: Vec<Chunk> = Vec::new();
+    let mut next = 0;
+    while next < chunks && !opt.stop.done() {
+        let end = (next + batch).min(chunks);
+        let done: Vec<_> = (next..end)
+            .into_par_iter()
+            .map(|ch| {
+                let mut rng = task_rng(opt.seed ^ SALT, ch);
+                let mut d = Distribution::new(lo, hi, opt.bins);
+                let mut perm: Vec<u32> = (0..n as u32).collect();
+                let mut best = (f64::INFINITY, Vec::new());
+                let mut kept = Vec::new();
+                let count = CHUNK.min(total - ch * CHUNK);
+                for s in 0..count {
+                    shuffle(&mut perm, || rng.next_u64());
+                    let v = cost(&perm);
+                    d.push(v);
+                    if v < best.0 {
+                        best = (v, perm.clone());
+                    }
+                    if ch * CHUNK + s < keep {
+                        kept.push(v);
+                    }
+                }
+                pb.inc(1);
+                (d, best.0, best.1, kept)
+            })
+            .collect();
+        parts.extend(done);
+        next = end;
+    }
+    (parts, next)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cost::{CostKind, CostSpec, Model};
+    use crate::matrix::build::build;
+    use crate::space::{GridKind, Points};
+
+    /// The byte copy gives every sample the same cost, bit for bit, as the matrix itself: the
+    /// same distribution, best path and kept costs, for paths and tours.
+    #[test]
+    fn byte_copy_samples_the_same_costs() {
+        let pts = Points::grid(4, 3, GridKind::Rect, 0, None).unwrap();
+        let m = build(&pts, &CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap(), None).unwrap();
+        let dense = Dense { c: m.data(), n: m.n() };
+        let k = Classed::new(&dense).unwrap();
+        let opt = Options { samples: 3 * CHUNK + 5, keep_samples: 100, ..Options::default() };
+        let pb = indicatif::ProgressBar::hidden();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for obj in [Objective::Path, Objective::Tour] {
+            let (a, done_a) = sample_chunks(&k, obj, &opt, (50.0, 150.0), 4, &pb);
+            let (b, done_b) = sample_chunks(&dense, obj, &opt, (50.0, 150.0), 4, &pb);
+            assert_eq!((done_a, a.len()), (4, 4));
+            assert_eq!(done_b, 4);
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.0.summary(), y.0.summary(), "{obj:?}");
+                assert_eq!((x.1.to_bits(), &x.2), (y.1.to_bits(), &y.2), "{obj:?}");
+                assert_eq!(bits(&x.3), bits(&y.3), "{obj:?}");
+            }
+            assert_eq!(a[0].3.len(), 100);
+        }
+    }
 }
