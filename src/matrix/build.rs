@@ -40,7 +40,7 @@ const ENERGY_TABLE_MAX: usize = 1 << 22;
 /// pair of axis states, and each axis's energy per pair and per window edge that can set the
 /// duration. The same bits as [`CostSpec::arc_both`], and on 6D N = 4 about twice as fast
 /// (time 434 -> 222 ms, energy 586 -> 265 ms; `perf/runs/2026-12-16-vm-bench-4`).
-struct Tabulated {
+struct ExactTabulated {
     states: AxisStates,
     tables: Vec<Vec<AxisWindows>>,
     /// `edge_id[a][pair][e]`: the id of edge `e` of axis `a`'s windows for `pair` among the
@@ -53,12 +53,12 @@ struct Tabulated {
     energy: Vec<Vec<f64>>,
 }
 
-impl Tabulated {
-    fn new(points: &Points, spec: &CostSpec) -> Option<Tabulated> {
+impl ExactTabulated {
+    fn new(points: &Points, spec: &CostSpec) -> Option<ExactTabulated> {
         Self::with_cap(points, spec, ENERGY_TABLE_MAX)
     }
     /// As `new`, tabulating energy only if its tables take at most `cap` entries.
-    fn with_cap(points: &Points, spec: &CostSpec, cap: usize) -> Option<Tabulated> {
+    fn with_cap(points: &Points, spec: &CostSpec, cap: usize) -> Option<ExactTabulated> {
         if spec.model != Model::Exact || points.dim() / 2 > 3 {
             return None;
         }
@@ -98,7 +98,7 @@ impl Tabulated {
         } else {
             Vec::new()
         };
-        Some(Tabulated { states, tables, edge_id, edges, energy })
+        Some(ExactTabulated { states, tables, edge_id, edges, energy })
     }
     /// `(time, energy)` of the arc from the point with states `si` to point `j`; the energy
     /// is `None` where it is not tabulated.
@@ -187,14 +187,14 @@ impl PaperTabulated {
 
 /// The per-axis tables of a point set, where it has them.
 enum Tables {
-    Exact(Tabulated),
+    Exact(ExactTabulated),
     Paper(PaperTabulated),
 }
 
 impl Tables {
     fn new(points: &Points, spec: &CostSpec) -> Option<Tables> {
         match spec.model {
-            Model::Exact => Tabulated::new(points, spec).map(Tables::Exact),
+            Model::Exact => ExactTabulated::new(points, spec).map(Tables::Exact),
             Model::Paper => PaperTabulated::new(points, spec).map(Tables::Paper),
         }
     }
@@ -289,7 +289,7 @@ mod tests {
             let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
             let time = CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap();
             let energy = CostSpec { cost: CostKind::Energy, ..time };
-            assert!(Tabulated::new(&pts, &time).is_some(), "{m}D N={n}");
+            assert!(ExactTabulated::new(&pts, &time).is_some(), "{m}D N={n}");
             let (t, e) = (build(&pts, &time, None).unwrap(), build(&pts, &energy, None).unwrap());
             let (bt, be) = build_both(&pts, &time, None).unwrap();
             let np = pts.len();
@@ -308,7 +308,7 @@ mod tests {
         // per-arc integral (what `fill_row` then computes).
         let pts = Points::grid(4, 3, GridKind::Rect, 0, None).unwrap();
         let energy = CostSpec::new(Model::Exact, CostKind::Energy, 2.0).unwrap();
-        let (full, none) = (Tabulated::new(&pts, &energy).unwrap(), Tabulated::with_cap(&pts, &energy, 0).unwrap());
+        let (full, none) = (ExactTabulated::new(&pts, &energy).unwrap(), ExactTabulated::with_cap(&pts, &energy, 0).unwrap());
         for i in 0..pts.len() {
             for j in (0..pts.len()).filter(|&j| j != i) {
                 let ((t, e), (t0, e0)) = (full.arc(full.states.of_point(i), j), none.arc(none.states.of_point(i), j));
