@@ -50,59 +50,39 @@ fn arc_time(c: &mut Criterion) {
     let (n, rows) = (p.len(), 64);
     let states = AxisStates::of(&p).unwrap();
     let tables = states.windows(2.0);
-    let mut g = c.benchmark_group("arc_time_6D_N4");
-    g.throughput(Throughput::Elements((rows * (n - 1)) as u64));
-    g.bench_function("per_arc", |b| {
-        b.iter(|| {
-            (0..rows)
-                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-                .map(|(i, j)| exact_min_time(p.point(i), p.point(j), 3, 2.0))
-                .sum::<f64>()
-        })
-    });
-    g.bench_function("tabulated", |b| {
-        b.iter(|| {
-            (0..rows)
-                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-                .map(|(i, j)| {
-                    let (si, sj) = (states.of_point(i), states.of_point(j));
-                    let axes: [_; 3] = std::array::from_fn(|a| tables[a][si[a] as usize * states.count(a) + sj[a] as usize]);
-                    min_time_of(&axes)
-                })
-                .sum::<f64>()
-        })
-    });
+    // Axis `a`'s table index of the move from point `i` to point `j`.
+    let pair = |a: usize, i: usize, j: usize| states.of_point(i)[a] as usize * states.count(a) + states.of_point(j)[a] as usize;
     let ladder = PaperLadder::new(PaperSchedule::SIX_D);
     let steps: Vec<Vec<PaperAxisSteps>> = (0..3)
         .map(|a| {
             let vals = states.values(a);
+            let ladder = &ladder;
             vals.iter()
-                .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x0, v0, x1, v1)))
-                .map(|(x0, v0, x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, 2.0, &ladder, LADDER - 1))
+                .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, 2.0, ladder, LADDER - 1)))
                 .collect()
         })
         .collect();
-    g.bench_function("paper_per_arc", |b| {
-        b.iter(|| {
-            (0..rows)
-                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-                .map(|(i, j)| paper_time(p.point(i), p.point(j), 3, 2.0, PaperSchedule::SIX_D))
-                .sum::<f64>()
-        })
+    let mut g = c.benchmark_group("arc_time_6D_N4");
+    g.throughput(Throughput::Elements((rows * (n - 1)) as u64));
+    g.bench_function("per_arc", |b| b.iter(|| sum_first_rows(n, rows, |i, j| exact_min_time(p.point(i), p.point(j), 3, 2.0))));
+    g.bench_function("tabulated", |b| {
+        b.iter(|| sum_first_rows(n, rows, |i, j| min_time_of(&std::array::from_fn::<_, 3, _>(|a| tables[a][pair(a, i, j)]))))
     });
+    let paper = |i: usize, j: usize| paper_time(p.point(i), p.point(j), 3, 2.0, PaperSchedule::SIX_D);
+    g.bench_function("paper_per_arc", |b| b.iter(|| sum_first_rows(n, rows, paper)));
     g.bench_function("paper_tabulated", |b| {
         b.iter(|| {
-            (0..rows)
-                .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-                .map(|(i, j)| {
-                    let (si, sj) = (states.of_point(i), states.of_point(j));
-                    let axes: [_; 3] = std::array::from_fn(|a| &steps[a][si[a] as usize * states.count(a) + sj[a] as usize]);
-                    paper_time_of(&axes, &ladder, LADDER - 1)
-                        .unwrap_or_else(|| paper_time(p.point(i), p.point(j), 3, 2.0, PaperSchedule::SIX_D))
-                })
-                .sum::<f64>()
+            sum_first_rows(n, rows, |i, j| {
+                let axes: [_; 3] = std::array::from_fn(|a| &steps[a][pair(a, i, j)]);
+                paper_time_of(&axes, &ladder, LADDER - 1).unwrap_or_else(|| paper(i, j))
+            })
         })
     });
+}
+
+/// Sum of `f(i, j)` over the arcs leaving the first `rows` of `n` points.
+fn sum_first_rows(n: usize, rows: usize, f: impl Fn(usize, usize) -> f64) -> f64 {
+    (0..rows).flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j))).map(|(i, j)| f(i, j)).sum()
 }
 
 fn kernels(c: &mut Criterion) {

@@ -83,15 +83,17 @@ impl ArcCost for WithDummy<'_> {
 /// Sum of `c[p_k, p_{k+1}]` along `order` (an open path), in a flat `n x n` matrix.
 #[inline]
 pub fn path_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
-    let mut s = 0.0;
-    for w in order.windows(2) {
-        s += c[w[0] as usize * n + w[1] as usize];
-    }
-    s
+    path_cost_of(&Dense { c, n }, order)
 }
 
-/// [`path_cost`] over any [`ArcCost`]: the same sum in the same order, so the same bits from
-/// the same costs (sampling reads a [`crate::classed::Classed`] copy this way).
+/// Cost of the closed tour through `order` (returns to the first point).
+#[inline]
+pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
+    tour_cost_of(&Dense { c, n }, order)
+}
+
+/// [`path_cost`] under any [`ArcCost`]: the arcs summed in path order, so the same costs give
+/// the same bits (sampling reads a [`crate::classed::Classed`] copy this way).
 #[inline]
 pub fn path_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     let mut s = 0.0;
@@ -101,20 +103,11 @@ pub fn path_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     s
 }
 
-/// [`tour_cost`] over any [`ArcCost`], the same way.
+/// [`tour_cost`] under any [`ArcCost`], the same way.
 #[inline]
 pub fn tour_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     match (order.first(), order.last()) {
         (Some(&f), Some(&l)) if order.len() > 1 => path_cost_of(c, order) + c.c(l as usize, f as usize),
-        _ => 0.0,
-    }
-}
-
-/// Cost of the closed tour through `order` (returns to the first point).
-#[inline]
-pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
-    match (order.first(), order.last()) {
-        (Some(&f), Some(&l)) if order.len() > 1 => path_cost(c, n, order) + c[l as usize * n + f as usize],
         _ => 0.0,
     }
 }

@@ -281,6 +281,26 @@ mod tests {
     use super::*;
     use crate::space::GridKind;
 
+    /// Every entry of the time and energy matrices of `pts` under `time`'s model, built alone
+    /// and both at once, has the bits of the per-arc evaluation.
+    fn assert_builds_match_per_arc(pts: &Points, time: CostSpec) {
+        let energy = CostSpec { cost: CostKind::Energy, ..time };
+        let (t, e) = (build(pts, &time, None).unwrap(), build(pts, &energy, None).unwrap());
+        let (bt, be) = build_both(pts, &time, None).unwrap();
+        let np = pts.len();
+        for i in 0..np {
+            for j in (0..np).filter(|&j| j != i) {
+                let (p, q) = (pts.point(i), pts.point(j));
+                let (want_t, want_e) = (time.arc(p, q).to_bits(), energy.arc(p, q).to_bits());
+                let what = format!("{}D N={np} {:?} {i}->{j}", pts.dim(), time.model);
+                assert_eq!(t.data()[i * np + j].to_bits(), want_t, "time {what}");
+                assert_eq!(bt.data()[i * np + j].to_bits(), want_t, "time, both {what}");
+                assert_eq!(e.data()[i * np + j].to_bits(), want_e, "energy {what}");
+                assert_eq!(be.data()[i * np + j].to_bits(), want_e, "energy, both {what}");
+            }
+        }
+    }
+
     /// Rectangular grids take the tabulated path; every entry, time and energy, alone and
     /// both at once, has the bits of the per-arc evaluation.
     #[test]
@@ -288,21 +308,8 @@ mod tests {
         for (m, n) in [(2, 5), (4, 3), (6, 3)] {
             let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
             let time = CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap();
-            let energy = CostSpec { cost: CostKind::Energy, ..time };
             assert!(ExactTabulated::new(&pts, &time).is_some(), "{m}D N={n}");
-            let (t, e) = (build(&pts, &time, None).unwrap(), build(&pts, &energy, None).unwrap());
-            let (bt, be) = build_both(&pts, &time, None).unwrap();
-            let np = pts.len();
-            for i in 0..np {
-                for j in (0..np).filter(|&j| j != i) {
-                    let (p, q) = (pts.point(i), pts.point(j));
-                    let (want_t, want_e) = (time.arc(p, q).to_bits(), energy.arc(p, q).to_bits());
-                    assert_eq!(t.data()[i * np + j].to_bits(), want_t, "{m}D N={n} time {i}->{j}");
-                    assert_eq!(bt.data()[i * np + j].to_bits(), want_t);
-                    assert_eq!(e.data()[i * np + j].to_bits(), want_e, "{m}D N={n} energy {i}->{j}");
-                    assert_eq!(be.data()[i * np + j].to_bits(), want_e);
-                }
-            }
+            assert_builds_match_per_arc(&pts, time);
         }
         // Past the energy tables' cap the durations stay tabulated and energy is left to the
         // per-arc integral (what `fill_row` then computes).
@@ -332,22 +339,14 @@ mod tests {
         for (m, n, amax) in [(2, 5, 2.0), (4, 3, 2.0), (6, 3, 2.0), (6, 3, 0.7)] {
             let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
             let time = CostSpec::new(Model::Paper, CostKind::Time, amax).unwrap();
-            let energy = CostSpec { cost: CostKind::Energy, ..time };
             assert!(matches!(Tables::new(&pts, &time), Some(Tables::Paper(_))), "{m}D N={n}");
-            let (t, e) = (build(&pts, &time, None).unwrap(), build(&pts, &energy, None).unwrap());
-            let (bt, be) = build_both(&pts, &time, None).unwrap();
+            assert_builds_match_per_arc(&pts, time);
             let low = PaperTabulated::with_hi(&pts, &time, Some(0)).unwrap();
             let (np, mut left) = (pts.len(), 0);
             for i in 0..np {
                 for j in (0..np).filter(|&j| j != i) {
-                    let (p, q) = (pts.point(i), pts.point(j));
-                    let (want_t, want_e) = (time.arc(p, q).to_bits(), energy.arc(p, q).to_bits());
-                    assert_eq!(t.data()[i * np + j].to_bits(), want_t, "{m}D N={n} time {i}->{j}");
-                    assert_eq!(bt.data()[i * np + j].to_bits(), want_t);
-                    assert_eq!(e.data()[i * np + j].to_bits(), want_e, "{m}D N={n} energy {i}->{j}");
-                    assert_eq!(be.data()[i * np + j].to_bits(), want_e);
                     match low.time(low.states.of_point(i), j) {
-                        Some(t) => assert_eq!(t.to_bits(), want_t),
+                        Some(t) => assert_eq!(t.to_bits(), time.arc(pts.point(i), pts.point(j)).to_bits(), "{m}D N={n} {i}->{j}"),
                         None => left += 1,
                     }
                 }

@@ -54,12 +54,12 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let worth = total.saturating_mul(n as u64) >= BYTE_COPY_READS * (n as u64).pow(2);
     let room = crate::error::check_memory("", (n as u128).pow(2), opt.max_memory).is_ok();
     let classed = if worth && room { Classed::new(&dense) } else { None };
-    let (parts, next) = match &classed {
+    let parts = match &classed {
         Some(k) => sample_chunks(k, obj, opt, (lo, hi), chunks, &pb),
         None => sample_chunks(&dense, obj, opt, (lo, hi), chunks, &pb),
     };
     pb.finish_and_clear();
-    let stopped = next < chunks;
+    let stopped = (parts.len() as u64) < chunks;
     let mut dist = Distribution::new(lo, hi, opt.bins);
     let mut best = (f64::INFINITY, Vec::new());
     let mut kept = Vec::new();
@@ -84,15 +84,15 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
 }
 
 /// Samples chunk after chunk (in parallel batches, so that a deadline is noticed promptly)
-/// with the costs `c`; returns the chunks done, in order, and how many.
-fn sample_chunks<C: ArcCost + Sync>(
+/// with the costs `c`; returns the chunks done, in order (fewer than `chunks` when stopped).
+fn sample_chunks<C: ArcCost>(
     c: &C,
     obj: Objective,
     opt: &Options,
     (lo, hi): (f64, f64),
     chunks: u64,
     pb: &indicatif::ProgressBar,
-) -> (Vec<Chunk>, u64) {
+) -> Vec<Chunk> {
     let n = c.len();
     let total = opt.samples;
     let keep = opt.keep_samples as u64;
@@ -102,8 +102,8 @@ fn sample_chunks<C: ArcCost + Sync>(
         Objective::Tour => tour_cost_of(c, perm),
     };
     let mut parts: Vec<Chunk> = Vec::new();
-    let mut next = 0;
-    while next < chunks && !opt.stop.done() {
+    while (parts.len() as u64) < chunks && !opt.stop.done() {
+        let next = parts.len() as u64;
         let end = (next + batch).min(chunks);
         let done: Vec<_> = (next..end)
             .into_par_iter()
@@ -130,9 +130,8 @@ fn sample_chunks<C: ArcCost + Sync>(
             })
             .collect();
         parts.extend(done);
-        next = end;
     }
-    (parts, next)
+    parts
 }
 
 #[cfg(test)]
@@ -154,10 +153,9 @@ mod tests {
         let pb = indicatif::ProgressBar::hidden();
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for obj in [Objective::Path, Objective::Tour] {
-            let (a, done_a) = sample_chunks(&k, obj, &opt, (50.0, 150.0), 4, &pb);
-            let (b, done_b) = sample_chunks(&dense, obj, &opt, (50.0, 150.0), 4, &pb);
-            assert_eq!((done_a, a.len()), (4, 4));
-            assert_eq!(done_b, 4);
+            let a = sample_chunks(&k, obj, &opt, (50.0, 150.0), 4, &pb);
+            let b = sample_chunks(&dense, obj, &opt, (50.0, 150.0), 4, &pb);
+            assert_eq!((a.len(), b.len()), (4, 4));
             for (x, y) in a.iter().zip(&b) {
                 assert_eq!(x.0.summary(), y.0.summary(), "{obj:?}");
                 assert_eq!((x.1.to_bits(), &x.2), (y.1.to_bits(), &y.2), "{obj:?}");
