@@ -346,12 +346,19 @@ impl PaperAxisSteps {
 /// the table (past `hi` or the ladder's end): then [`paper_time`] must run.
 #[inline]
 pub fn paper_time_of(axes: &[&PaperAxisSteps], ladder: &PaperLadder, hi: usize) -> Option<f64> {
+    paper_step_of(axes, hi).map(|(i, j)| ladder.fine[i][j])
+}
+
+/// Where [`paper_time_of`] ends on the ladder: `(i, j)` for the duration `ladder.fine[i][j]`
+/// (so that tables per step can be read at it).
+#[inline]
+pub fn paper_step_of(axes: &[&PaperAxisSteps], hi: usize) -> Option<(usize, usize)> {
     let i = axes.iter().fold(u64::MAX, |m, a| m & a.coarse).trailing_zeros() as usize;
     if i > hi || i >= LADDER {
         return None;
     }
     let j = axes.iter().fold(u16::MAX, |m, a| m & a.fine[i]).trailing_zeros() as usize;
-    (j < FINE_STEPS).then(|| ladder.fine[i][j])
+    (j < FINE_STEPS).then_some((i, j))
 }
 
 /// The published code's 2D energy: `T * mean a(t)^2` over the 21 samples `t = i T / 20`.
@@ -371,14 +378,23 @@ pub fn paper_energy_2d(p: &[f64], q: &[f64], dt: f64) -> f64 {
 pub fn paper_energy_nd(p: &[f64], q: &[f64], k: usize, dt: f64) -> f64 {
     let mut c = 0.0;
     for a in 0..k {
-        let (a2, a3) = paper_coeffs(p[a], p[k + a], q[a], q[k + a], dt);
-        for i in 0..3u32 {
-            let t = dt * f64::from(i) / 19.0;
-            let acc = 2.0 * a2 + 6.0 * a3 * t;
-            c += dt * acc * acc / 3.0;
+        for term in paper_axis_energy_terms(p[a], p[k + a], q[a], q[k + a], dt) {
+            c += term;
         }
     }
     c
+}
+
+/// One axis's three terms of [`paper_energy_nd`], in the order they are added (so that a sum
+/// of tabulated terms, from 0.0 in that order, has the same bits).
+#[inline]
+pub fn paper_axis_energy_terms(x0: f64, v0: f64, x1: f64, v1: f64, dt: f64) -> [f64; 3] {
+    let (a2, a3) = paper_coeffs(x0, v0, x1, v1, dt);
+    [0u32, 1, 2].map(|i| {
+        let t = dt * f64::from(i) / 19.0;
+        let acc = 2.0 * a2 + 6.0 * a3 * t;
+        dt * acc * acc / 3.0
+    })
 }
 
 #[cfg(test)]

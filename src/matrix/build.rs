@@ -15,9 +15,10 @@ use super::{CostMatrix, MatrixMeta};
 use crate::cost::{CostKind, CostSpec, Model};
 use crate::error::{check_memory, Error, Result};
 use crate::space::Points;
-use phasetsp_kernels::trajectory::{self as tj, AxisWindows, PaperAxisSteps, PaperLadder, LADDER};
+use phasetsp_kernels::trajectory::{self as tj, AxisWindows, PaperAxisSteps, PaperLadder, FINE_STEPS, LADDER};
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::sync::OnceLock;
 
 /// Refuses an `n x n` matrix (`copies` of it) that would not fit, before allocating.
 pub fn check_fits(n: usize, copies: u128, limit: Option<u128>) -> Result<()> {
@@ -134,10 +135,14 @@ impl ExactTabulated {
 /// axes' largest first one, and equal unless some axis steps out of its limit again).
 const PAPER_HI_MARGIN: usize = 4;
 
-/// Paper-model durations read from per-axis tables on the same grids: for every pair of axis
+/// Largest block of paper-model energy terms (all axes' pairs at one step) worth tabulating.
+const PAPER_BLOCK_MAX: usize = 1 << 16;
+
+/// Paper-model arcs read from per-axis tables on the same grids: for every pair of axis
 /// states, the steps of the published duration search at which that axis keeps to the limit
-/// ([`PaperAxisSteps`]). The same bits as [`CostSpec::arc_both`] (arcs whose search leaves the
-/// table run it); energy is then evaluated per arc at that duration.
+/// ([`PaperAxisSteps`]), and with more than one axis each axis's terms of the published energy
+/// at the steps arcs end on. The same bits as [`CostSpec::arc_both`] (arcs whose search leaves
+/// the table run it per arc).
 struct PaperTabulated {
     states: AxisStates,
     ladder: PaperLadder,
@@ -145,14 +150,21 @@ struct PaperTabulated {
     hi: usize,
     /// `steps[a][s * count(a) + t]`: axis `a`'s move from state `s` to state `t`.
     steps: Vec<Vec<PaperAxisSteps>>,
+    /// `energy[i * FINE_STEPS + j][(offset[a] + pair) * 3 + r]`: term `r` of axis `a`'s energy
+    /// for `pair` at `ladder.fine[i][j]`, filled on first use (arcs end on a few of the steps:
+    /// 10 of 272 on 6D N=3). Empty when not asked for, in 2D (one pair is one arc there), or
+    /// when a block would be larger than `PAPER_BLOCK_MAX`.
+    energy: Vec<OnceLock<Vec<f64>>>,
+    offset: [usize; 3],
 }
 
 impl PaperTabulated {
     fn new(points: &Points, spec: &CostSpec) -> Option<PaperTabulated> {
-        Self::with_hi(points, spec, None)
+        Self::with(points, spec, None, PAPER_BLOCK_MAX)
     }
-    /// As `new`, with the fine steps tabulated up to coarse step `hi` where given.
-    fn with_hi(points: &Points, spec: &CostSpec, hi: Option<usize>) -> Option<PaperTabulated> {
+    /// As `new`, with the fine steps tabulated up to coarse step `hi` where given, and energy
+    /// only if a block takes at most `cap` entries.
+    fn with(points: &Points, spec: &CostSpec, hi: Option<usize>, cap: usize) -> Option<PaperTabulated> {
         let k = points.dim() / 2;
         if spec.model != Model::Paper || k > 3 {
             return None;
@@ -170,18 +182,52 @@ impl PaperTabulated {
         let first = (0..k).flat_map(|a| moves(a, 0)).map(|s| s.first_coarse()).filter(|&f| f < LADDER).max()?;
         let hi = hi.unwrap_or(first + PAPER_HI_MARGIN).min(LADDER - 1);
         let steps = (0..k).map(|a| moves(a, hi)).collect();
-        Some(PaperTabulated { states, ladder, hi, steps })
+        let mut offset = [0; 3];
+        for a in 1..k {
+            offset[a] = offset[a - 1] + states.count(a - 1).pow(2);
+        }
+        let block = (offset[k - 1] + states.count(k - 1).pow(2)) * 3;
+        let tabulate = spec.cost == CostKind::Energy && k > 1 && block <= cap;
+        let energy = if tabulate { (0..(hi + 1) * FINE_STEPS).map(|_| OnceLock::new()).collect() } else { Vec::new() };
+        Some(PaperTabulated { states, ladder, hi, steps, energy, offset })
     }
-    /// The duration from the point with states `si` to point `j`, if the table holds it.
+    /// Every axis's energy terms for every pair of its states at the duration `dt`.
+    fn block(&self, dt: f64) -> Vec<f64> {
+        (0..self.steps.len())
+            .flat_map(|a| {
+                let vals = self.states.values(a);
+                vals.iter().flat_map(move |&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x0, v0, x1, v1)))
+            })
+            .flat_map(|(x0, v0, x1, v1)| tj::paper_axis_energy_terms(x0, v0, x1, v1, dt))
+            .collect()
+    }
+    /// `(time, energy)` of the arc from the point with states `si` to point `j`, if the table
+    /// holds its duration; the energy is `None` where it is not tabulated.
     #[inline]
-    fn time(&self, si: &[u8], j: usize) -> Option<f64> {
+    fn arc(&self, si: &[u8], j: usize) -> Option<(f64, Option<f64>)> {
         let sj = self.states.of_point(j);
         let k = si.len();
+        let mut pair = [0usize; 3];
         let mut axes = [&self.steps[0][0]; 3];
         for a in 0..k {
-            axes[a] = &self.steps[a][si[a] as usize * self.states.count(a) + sj[a] as usize];
+            pair[a] = si[a] as usize * self.states.count(a) + sj[a] as usize;
+            axes[a] = &self.steps[a][pair[a]];
         }
-        tj::paper_time_of(&axes[..k], &self.ladder, self.hi)
+        let (i, f) = tj::paper_step_of(&axes[..k], self.hi)?;
+        let t = self.ladder.fine[i][f];
+        let Some(cell) = self.energy.get(i * FINE_STEPS + f) else {
+            return Some((t, None));
+        };
+        let block = cell.get_or_init(|| self.block(t));
+        // Summed in paper_energy_nd's order, from 0.0: the same bits.
+        let mut e = 0.0;
+        for a in 0..k {
+            let at = (self.offset[a] + pair[a]) * 3;
+            for term in &block[at..at + 3] {
+                e += term;
+            }
+        }
+        Some((t, Some(e)))
     }
 }
 
@@ -220,10 +266,10 @@ fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tables>, i: usize, tr
             for j in 0..tr.len() {
                 if i != j {
                     let q = points.point(j);
-                    let t = tab.time(si, j).unwrap_or_else(|| spec.time(p, q));
+                    let (t, e) = tab.arc(si, j).unwrap_or_else(|| (spec.time(p, q), None));
                     tr[j] = t;
                     if let Some(er) = er.as_deref_mut() {
-                        er[j] = spec.energy_at(p, q, t);
+                        er[j] = e.unwrap_or_else(|| spec.energy_at(p, q, t));
                     }
                 }
             }
@@ -333,22 +379,35 @@ mod tests {
     /// The paper model on rectangular grids: every entry, time and energy, alone and both at
     /// once, has the bits of the published search run per arc (both schedules: 2D, and 4D
     /// and 6D; also at another limit). With the fine steps tabulated only after the first
-    /// coarse step, most arcs leave the table and run the search: the same bits again.
+    /// coarse step, most arcs leave the table and run the search: the same bits again. Past
+    /// the energy blocks' cap the durations stay tabulated and energy is left to the per-arc
+    /// sum.
     #[test]
     fn paper_tabulated_build_matches_every_arc() {
         for (m, n, amax) in [(2, 5, 2.0), (4, 3, 2.0), (6, 3, 2.0), (6, 3, 0.7)] {
             let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
             let time = CostSpec::new(Model::Paper, CostKind::Time, amax).unwrap();
+            let energy = CostSpec { cost: CostKind::Energy, ..time };
             assert!(matches!(Tables::new(&pts, &time), Some(Tables::Paper(_))), "{m}D N={n}");
             assert_builds_match_per_arc(&pts, time);
-            let low = PaperTabulated::with_hi(&pts, &time, Some(0)).unwrap();
+            let low = PaperTabulated::with(&pts, &energy, Some(0), PAPER_BLOCK_MAX).unwrap();
+            let none = PaperTabulated::with(&pts, &energy, None, 0).unwrap();
+            assert_eq!(low.energy.is_empty(), m == 2, "{m}D: energy is tabulated with more than one axis");
+            assert!(none.energy.is_empty());
             let (np, mut left) = (pts.len(), 0);
             for i in 0..np {
                 for j in (0..np).filter(|&j| j != i) {
-                    match low.time(low.states.of_point(i), j) {
-                        Some(t) => assert_eq!(t.to_bits(), time.arc(pts.point(i), pts.point(j)).to_bits(), "{m}D N={n} {i}->{j}"),
+                    let (p, q) = (pts.point(i), pts.point(j));
+                    let what = format!("{m}D N={n} {i}->{j}");
+                    match low.arc(low.states.of_point(i), j) {
+                        Some((t, e)) => {
+                            assert_eq!(t.to_bits(), time.arc(p, q).to_bits(), "{what}");
+                            assert_eq!(e.map(f64::to_bits), Some(energy.arc(p, q).to_bits()), "{what}");
+                        }
                         None => left += 1,
                     }
+                    let (t, e) = none.arc(none.states.of_point(i), j).unwrap();
+                    assert_eq!((t.to_bits(), e), (time.arc(p, q).to_bits(), None), "{what}");
                 }
             }
             assert!(left > 0, "{m}D N={n}: no arc left the cut table");
