@@ -656,10 +656,19 @@ pub const PLATEAU_VALUES: usize = 32;
 /// 2950.25 at 10 s from random starts against 2946.98 with the NN start in the mix).
 pub const PLATEAU_MAX: usize = 2000;
 
-/// Plateau instances for ILS: the assignment bound is loose, and the costs take at most
-/// `PLATEAU_VALUES` distinct values on at most `PLATEAU_MAX` points (6D time grids).
-fn is_plateau(m: &CostMatrix, ap: Option<&Ap>) -> bool {
-    ap.is_some_and(|a| !a.tight) && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
+/// Candidates per node by reduced cost for ILS where the costs take at most `PLATEAU_VALUES`
+/// distinct values on at most `PLATEAU_MAX` points (the lists are built before the bound is
+/// known to be loose). Shorter lists make kicks cheaper there, and the tied plain arcs stay:
+/// 6D N=3 time at 1 s, 2 threads, against 8: seeds 1-24 698.195 / 698.282, 25-72 698.259 /
+/// 698.357, 101-148 698.251 / 698.307 (7: 698.209, 5: 698.234 on 101-148; 4, 10 and 12 on
+/// 1-24: 698.302, 698.305, 698.336); at 10 s, seeds 1-8, 697.885 against 697.914.
+pub const PLATEAU_K: usize = 6;
+
+/// Whether ILS may treat `m` as a plateau instance: costs that take at most `PLATEAU_VALUES`
+/// distinct values on at most `PLATEAU_MAX` points (6D time grids). It is one when the
+/// assignment bound is loose as well.
+fn few_values(m: &CostMatrix, method: Method) -> bool {
+    method == Method::Ils && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
 }
 
 /// Largest loose-bound instance whose odd ILS runs start at random; above it every run starts
@@ -757,13 +766,14 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // 4,097 points with the tour matrix: at 60% one 1 s run in six on one thread fell back to
     // nearest neighbour, 3230.56 against 2896.58 on the random grid); past that the search
     // starts from nearest neighbour instead.
-    let k = neighbour_k(c.len());
+    let few = few_values(m, method);
+    let k = if few { PLATEAU_K } else { neighbour_k(c.len()) };
     let share = if c.len() > AP_SPARSE_MIN { 0.8 } else { 0.6 };
     let (ap, nb) = match if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
-    let plateau = method == Method::Ils && is_plateau(m, ap.as_ref());
+    let plateau = few && ap.as_ref().is_some_and(|a| !a.tight);
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
     let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
