@@ -18,6 +18,7 @@ use crate::space::Points;
 use phasetsp_kernels::trajectory::{self as tj, AxisWindows, PaperAxisSteps, PaperLadder, FINE_STEPS, LADDER};
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
 /// Refuses an `n x n` matrix (`copies` of it) that would not fit, before allocating.
@@ -34,6 +35,7 @@ fn meta(points: &Points, spec: &CostSpec) -> MatrixMeta {
 
 /// Most entries of the per-axis energy tables (32 MiB): 6D N = 4 needs 34,000 (44 distinct
 /// edges), 2D N = 8 1.2 M; beyond it energy is computed per arc at the tabulated duration.
+/// The paper model's blocks, filled as arcs need them, stop at it too.
 const ENERGY_TABLE_MAX: usize = 1 << 22;
 
 /// Exact-model arcs read from per-axis tables, where every axis of the point set takes few
@@ -156,6 +158,11 @@ struct PaperTabulated {
     /// when a block would be larger than `PAPER_BLOCK_MAX`.
     energy: Vec<OnceLock<Vec<f64>>>,
     offset: [usize; 3],
+    /// Entries of one block.
+    block_len: usize,
+    /// Entries of the blocks filled so far, at most about [`ENERGY_TABLE_MAX`]: past it arcs
+    /// at steps without a block are summed per arc (the same bits), so memory stays bounded.
+    filled: AtomicUsize,
 }
 
 impl PaperTabulated {
@@ -189,7 +196,7 @@ impl PaperTabulated {
         let block = (offset[k - 1] + states.count(k - 1).pow(2)) * 3;
         let tabulate = spec.cost == CostKind::Energy && k > 1 && block <= cap;
         let energy = if tabulate { (0..(hi + 1) * FINE_STEPS).map(|_| OnceLock::new()).collect() } else { Vec::new() };
-        Some(PaperTabulated { states, ladder, hi, steps, energy, offset })
+        Some(PaperTabulated { states, ladder, hi, steps, energy, offset, block_len: block, filled: AtomicUsize::new(0) })
     }
     /// Every axis's energy terms for every pair of its states at the duration `dt`.
     fn block(&self, dt: f64) -> Vec<f64> {
@@ -218,7 +225,15 @@ impl PaperTabulated {
         let Some(cell) = self.energy.get(i * FINE_STEPS + f) else {
             return Some((t, None));
         };
-        let block = cell.get_or_init(|| self.block(t));
+        let block = match cell.get() {
+            Some(b) => b,
+            None if self.filled.load(Ordering::Relaxed) < ENERGY_TABLE_MAX
+                && self.filled.fetch_add(self.block_len, Ordering::Relaxed) + self.block_len <= ENERGY_TABLE_MAX =>
+            {
+                cell.get_or_init(|| self.block(t))
+            }
+            None => return Some((t, None)),
+        };
         // Summed in paper_energy_nd's order, from 0.0: the same bits.
         let mut e = 0.0;
         for a in 0..k {
@@ -380,8 +395,8 @@ mod tests {
     /// once, has the bits of the published search run per arc (both schedules: 2D, and 4D
     /// and 6D; also at another limit). With the fine steps tabulated only after the first
     /// coarse step, most arcs leave the table and run the search: the same bits again. Past
-    /// the energy blocks' cap the durations stay tabulated and energy is left to the per-arc
-    /// sum.
+    /// the energy blocks' cap, or their budget, the durations stay tabulated and energy is left
+    /// to the per-arc sum.
     #[test]
     fn paper_tabulated_build_matches_every_arc() {
         for (m, n, amax) in [(2, 5, 2.0), (4, 3, 2.0), (6, 3, 2.0), (6, 3, 0.7)] {
@@ -394,6 +409,9 @@ mod tests {
             let none = PaperTabulated::with(&pts, &energy, None, 0).unwrap();
             assert_eq!(low.energy.is_empty(), m == 2, "{m}D: energy is tabulated with more than one axis");
             assert!(none.energy.is_empty());
+            // With the blocks' budget spent, no new block is filled: energy is left to the arc.
+            let spent = PaperTabulated::new(&pts, &energy).unwrap();
+            spent.filled.store(ENERGY_TABLE_MAX, Ordering::Relaxed);
             let (np, mut left) = (pts.len(), 0);
             for i in 0..np {
                 for j in (0..np).filter(|&j| j != i) {
@@ -406,8 +424,10 @@ mod tests {
                         }
                         None => left += 1,
                     }
-                    let (t, e) = none.arc(none.states.of_point(i), j).unwrap();
-                    assert_eq!((t.to_bits(), e), (time.arc(p, q).to_bits(), None), "{what}");
+                    for tab in [&none, &spent] {
+                        let (t, e) = tab.arc(tab.states.of_point(i), j).unwrap();
+                        assert_eq!((t.to_bits(), e), (time.arc(p, q).to_bits(), None), "{what}");
+                    }
                 }
             }
             assert!(left > 0, "{m}D N={n}: no arc left the cut table");
