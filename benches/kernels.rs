@@ -54,13 +54,7 @@ fn arc_time(c: &mut Criterion) {
     let pair = |a: usize, i: usize, j: usize| states.of_point(i)[a] as usize * states.count(a) + states.of_point(j)[a] as usize;
     let ladder = PaperLadder::new(PaperSchedule::SIX_D);
     let steps: Vec<Vec<PaperAxisSteps>> = (0..3)
-        .map(|a| {
-            let vals = states.values(a);
-            let ladder = &ladder;
-            vals.iter()
-                .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, 2.0, ladder, LADDER - 1)))
-                .collect()
-        })
+        .map(|a| states.pairs(a).map(|(x0, v0, x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, 2.0, &ladder, LADDER - 1)).collect())
         .collect();
     let mut g = c.benchmark_group("arc_time_6D_N4");
     g.throughput(Throughput::Elements((rows * (n - 1)) as u64));

@@ -63,25 +63,22 @@ impl AxisStates {
         self.vals[a].len()
     }
 
-    /// The `(x, v)` of every state of axis `a`, by state number.
-    pub fn values(&self, a: usize) -> &[(f64, f64)] {
-        &self.vals[a]
-    }
-
     /// Point `i`'s states, one per axis.
     #[inline]
     pub fn of_point(&self, i: usize) -> &[u8] {
         &self.ids[i * self.k..(i + 1) * self.k]
     }
 
+    /// Every move `(x0, v0, x1, v1)` between two states of axis `a`, the one from state `s` to
+    /// state `t` at `s * count(a) + t` (the order of every per-pair table).
+    pub fn pairs(&self, a: usize) -> impl Iterator<Item = (f64, f64, f64, f64)> + '_ {
+        let vals = &self.vals[a];
+        vals.iter().flat_map(move |&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x0, v0, x1, v1)))
+    }
+
     /// Per axis, the windows of every move between two of its states:
     /// `tables[a][s * count(a) + t]` for the move from state `s` to state `t`.
     pub fn windows(&self, amax: f64) -> Vec<Vec<AxisWindows>> {
-        self.vals
-            .iter()
-            .map(|vals| {
-                vals.iter().flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| AxisWindows::new(x0, v0, x1, v1, amax))).collect()
-            })
-            .collect()
+        (0..self.vals.len()).map(|a| self.pairs(a).map(|(x0, v0, x1, v1)| AxisWindows::new(x0, v0, x1, v1, amax)).collect()).collect()
     }
 }

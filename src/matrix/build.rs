@@ -89,11 +89,12 @@ impl ExactTabulated {
         let energy = if spec.cost == CostKind::Energy && entries <= cap {
             (0..tables.len())
                 .map(|a| {
-                    let vals = states.values(a);
-                    vals.iter()
-                        .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x1 - x0, v0, v1)))
-                        .flat_map(|(dx, vi, vj)| {
-                            values.iter().map(move |&u| if u.is_finite() && u > 0.0 { tj::axis_energy(dx, vi, vj, 1.0 / u) } else { 0.0 })
+                    states
+                        .pairs(a)
+                        .flat_map(|(x0, vi, x1, vj)| {
+                            values
+                                .iter()
+                                .map(move |&u| if u.is_finite() && u > 0.0 { tj::axis_energy(x1 - x0, vi, vj, 1.0 / u) } else { 0.0 })
                         })
                         .collect()
                 })
@@ -179,11 +180,7 @@ impl PaperTabulated {
         let states = AxisStates::of(points)?;
         let ladder = PaperLadder::new(CostSpec::paper_schedule(k));
         let moves = |a: usize, hi: usize| -> Vec<PaperAxisSteps> {
-            let vals = states.values(a);
-            let ladder = &ladder;
-            vals.iter()
-                .flat_map(|&(x0, v0)| vals.iter().map(move |&(x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, spec.amax, ladder, hi)))
-                .collect()
+            states.pairs(a).map(|(x0, v0, x1, v1)| PaperAxisSteps::new(x0, v0, x1, v1, spec.amax, &ladder, hi)).collect()
         };
         // First the coarse steps alone, to know how far the fine ones are needed.
         let first = (0..k).flat_map(|a| moves(a, 0)).map(|s| s.first_coarse()).filter(|&f| f < LADDER).max()?;
@@ -201,10 +198,7 @@ impl PaperTabulated {
     /// Every axis's energy terms for every pair of its states at the duration `dt`.
     fn block(&self, dt: f64) -> Vec<f64> {
         (0..self.steps.len())
-            .flat_map(|a| {
-                let vals = self.states.values(a);
-                vals.iter().flat_map(move |&(x0, v0)| vals.iter().map(move |&(x1, v1)| (x0, v0, x1, v1)))
-            })
+            .flat_map(|a| self.states.pairs(a))
             .flat_map(|(x0, v0, x1, v1)| tj::paper_axis_energy_terms(x0, v0, x1, v1, dt))
             .collect()
     }
@@ -266,28 +260,11 @@ fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tables>, i: usize, tr
     match tab {
         Some(Tables::Exact(tab)) => {
             let si = tab.states.of_point(i);
-            for j in 0..tr.len() {
-                if i != j {
-                    let (t, e) = tab.arc(si, j);
-                    tr[j] = t;
-                    if let Some(er) = er.as_deref_mut() {
-                        er[j] = e.unwrap_or_else(|| spec.energy_at(points.point(i), points.point(j), t));
-                    }
-                }
-            }
+            fill_row_from(points, spec, i, tr, er, |j| Some(tab.arc(si, j)));
         }
         Some(Tables::Paper(tab)) => {
-            let (si, p) = (tab.states.of_point(i), points.point(i));
-            for j in 0..tr.len() {
-                if i != j {
-                    let q = points.point(j);
-                    let (t, e) = tab.arc(si, j).unwrap_or_else(|| (spec.time(p, q), None));
-                    tr[j] = t;
-                    if let Some(er) = er.as_deref_mut() {
-                        er[j] = e.unwrap_or_else(|| spec.energy_at(p, q, t));
-                    }
-                }
-            }
+            let si = tab.states.of_point(i);
+            fill_row_from(points, spec, i, tr, er, |j| tab.arc(si, j));
         }
         None => {
             let p = points.point(i);
@@ -300,6 +277,28 @@ fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tables>, i: usize, tr
                     }
                 }
             }
+        }
+    }
+}
+
+/// [`fill_row`] from a table's `arc(j)`: `(time, energy)`, either left to the per-arc
+/// evaluation where it gives `None`.
+#[inline]
+fn fill_row_from<F: Fn(usize) -> Option<(f64, Option<f64>)>>(
+    points: &Points,
+    spec: &CostSpec,
+    i: usize,
+    tr: &mut [f64],
+    mut er: Option<&mut [f64]>,
+    arc: F,
+) {
+    let p = points.point(i);
+    for j in (0..tr.len()).filter(|&j| j != i) {
+        let q = points.point(j);
+        let (t, e) = arc(j).unwrap_or_else(|| (spec.time(p, q), None));
+        tr[j] = t;
+        if let Some(er) = er.as_deref_mut() {
+            er[j] = e.unwrap_or_else(|| spec.energy_at(p, q, t));
         }
     }
 }
