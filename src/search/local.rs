@@ -192,12 +192,24 @@ pub struct Neighbours {
     /// costs where it is tight and the reduced-cost lists are to be trusted whole (energy:
     /// 2176.18 against 2175.83), so it is set only with the loose-bound lists.
     pub prune: bool,
+    /// `out_c[a][x]` is the cost of `a -> out[a][x]`, `ins_c[b][x]` that of `ins[b][x] -> b`:
+    /// read beside the lists, the segment exchange's two candidate arcs cost no matrix lookup
+    /// (6D N=3 time, 2 threads, 60,000 kicks, seeds 1-6: 0.95-0.97 s against 1.12-1.15 s, the
+    /// same paths). Every constructor fills them, so they cannot drift from the lists.
+    out_c: Vec<Vec<f64>>,
+    ins_c: Vec<Vec<f64>>,
 }
 
 impl Neighbours {
+    /// Stores every listed arc's cost beside it.
+    fn priced<C: ArcCost>(mut self, c: &C) -> Neighbours {
+        self.out_c = self.out.iter().enumerate().map(|(a, l)| l.iter().map(|&x| c.c(a, x as usize)).collect()).collect();
+        self.ins_c = self.ins.iter().enumerate().map(|(b, l)| l.iter().map(|&x| c.c(x as usize, b)).collect()).collect();
+        self
+    }
     /// Builds K-lists by cost (parallel over nodes).
     pub fn new<C: ArcCost>(c: &C, k: usize) -> Neighbours {
-        Self::by_key(c.len(), k, |i, row| c.row(i, row))
+        Self::by_key(c.len(), k, |i, row| c.row(i, row)).priced(c)
     }
 
     /// Builds K-lists by the assignment problem's reduced costs `c_ij - u_i - v_j`: arcs that
@@ -208,6 +220,7 @@ impl Neighbours {
             c.row(i, row);
             row.iter_mut().zip(v).for_each(|(r, vj)| *r = *r - u[i] - vj);
         })
+        .priced(c)
     }
 
     /// Plain-cost K-lists completed by ties: every arc that costs no more than the list's `k`-th
@@ -226,15 +239,18 @@ impl Neighbours {
                 list.retain(|&x| c.c(x as usize, v) <= lim);
             }
         }
-        nb
+        nb.priced(c)
     }
 
-    /// Appends `o`'s entries missing from each list.
+    /// Appends `o`'s entries missing from each list (with their costs).
     pub fn union(mut self, o: Neighbours) -> Neighbours {
-        for (mine, theirs) in self.out.iter_mut().zip(o.out).chain(self.ins.iter_mut().zip(o.ins)) {
-            for x in theirs {
-                if !mine.contains(&x) {
-                    mine.push(x);
+        let mine = self.out.iter_mut().zip(&mut self.out_c).chain(self.ins.iter_mut().zip(&mut self.ins_c));
+        let theirs = o.out.into_iter().zip(o.out_c).chain(o.ins.into_iter().zip(o.ins_c));
+        for ((list, costs), (xs, xc)) in mine.zip(theirs) {
+            for (x, cx) in xs.into_iter().zip(xc) {
+                if !list.contains(&x) {
+                    list.push(x);
+                    costs.push(cx);
                 }
             }
         }
@@ -271,7 +287,7 @@ impl Neighbours {
             },
         );
         let ins = (0..n).map(|j| cols.column(j).iter().map(|&(_, x)| x).collect()).collect();
-        Neighbours { out, ins, prune: false }
+        Neighbours { out, ins, prune: false, out_c: Vec::new(), ins_c: Vec::new() }
     }
 }
 
@@ -316,9 +332,11 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
         return None;
     }
     let mut best: Option<(f64, Move)> = None;
-    let mut try_move = |i: usize, j: usize, k: usize| {
-        if i < j && j < k && k <= last {
-            let g = delta::swap_segments(t.c, &t.w, &t.pre, i, j, k);
+    // g = c(w_i, w_j+1) + c(w_k, w_i+1) + c(w_j, w_k+1) - cuts, summed in swap_segments' order.
+    let mut try_move = |i: usize, j: usize, k: usize, c1: f64, c2: f64, c3: f64| {
+        if j < k && k <= last {
+            let g = c1 + c2 + c3 - t.pre.arc[i] - t.pre.arc[j] - t.pre.arc[k];
+            debug_assert_eq!(g, delta::swap_segments(t.c, &t.w, &t.pre, i, j, k));
             if g < -t.eps() && best.is_none_or(|(x, _)| g < x) {
                 best = Some((g, Move::Swap { i, j, k }));
             }
@@ -336,22 +354,23 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     if i < last {
         let b = t.w[i + 1];
         let cut = t.pre.arc[i];
-        for &e in &nb.out[a as usize] {
+        for (&e, &cae) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
             let pe = pos(e);
-            if pe < i + 2 || (nb.prune && cost(a, e) >= cut) {
+            if pe < i + 2 || (nb.prune && cae >= cut) {
                 continue;
             }
-            let g1 = cut - cost(a, e);
-            for &f in &nb.ins[b as usize] {
+            let g1 = cut - cae;
+            for (&f, &cfb) in nb.ins[b as usize].iter().zip(&nb.ins_c[b as usize]) {
                 let pf = pos(f);
                 // Three in four candidates lie on the wrong side: checked before any cost.
                 if pf < pe || pf > last {
                     continue;
                 }
-                if nb.prune && g1 + t.pre.arc[pf] - cost(f, b) <= 0.0 {
+                if nb.prune && g1 + t.pre.arc[pf] - cfb <= 0.0 {
                     continue;
                 }
-                try_move(i, pe - 1, pf);
+                let j = pe - 1;
+                try_move(i, j, pf, cae, cfb, cost(t.w[j], t.w[pf + 1]));
             }
         }
     }
@@ -360,21 +379,22 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     if j >= 1 && j < last {
         let e = t.w[j + 1];
         let cut = t.pre.arc[j];
-        for &g in &nb.out[a as usize] {
+        for (&g, &cag) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
             let pg = pos(g);
-            if pg < j + 2 || (nb.prune && cost(a, g) >= cut) {
+            if pg < j + 2 || (nb.prune && cag >= cut) {
                 continue;
             }
-            let g1 = cut - cost(a, g);
-            for &x in &nb.ins[e as usize] {
+            let g1 = cut - cag;
+            for (&x, &cxe) in nb.ins[e as usize].iter().zip(&nb.ins_c[e as usize]) {
                 let px = pos(x);
                 if px >= j {
                     continue;
                 }
-                if nb.prune && g1 + t.pre.arc[px] - cost(x, e) <= 0.0 {
+                if nb.prune && g1 + t.pre.arc[px] - cxe <= 0.0 {
                     continue;
                 }
-                try_move(px, j, pg - 1);
+                let k = pg - 1;
+                try_move(px, j, k, cxe, cost(t.w[k], t.w[px + 1]), cag);
             }
         }
     }
@@ -383,21 +403,22 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     if k >= 2 {
         let g = t.w[k + 1];
         let cut = t.pre.arc[k];
-        for &b in &nb.out[a as usize] {
+        for (&b, &cab) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
             let pb = pos(b);
-            if pb == 0 || pb > k || (nb.prune && cost(a, b) >= cut) {
+            if pb == 0 || pb > k || (nb.prune && cab >= cut) {
                 continue;
             }
-            let g1 = cut - cost(a, b);
-            for &d in &nb.ins[g as usize] {
+            let g1 = cut - cab;
+            for (&d, &cdg) in nb.ins[g as usize].iter().zip(&nb.ins_c[g as usize]) {
                 let pd = pos(d);
                 if pd < pb || pd >= k {
                     continue;
                 }
-                if nb.prune && g1 + t.pre.arc[pd] - cost(d, g) <= 0.0 {
+                if nb.prune && g1 + t.pre.arc[pd] - cdg <= 0.0 {
                     continue;
                 }
-                try_move(pb - 1, pd, k);
+                let i = pb - 1;
+                try_move(i, pd, k, cost(t.w[i], t.w[pd + 1]), cab, cdg);
             }
         }
     }
@@ -931,6 +952,29 @@ mod tests {
 
     /// Tie-completed lists hold exactly the arcs no dearer than the k-th cheapest, capped
     /// (lowest index first among ties), and always the plain k-lists themselves.
+    /// Every list carries its arcs' costs, aligned entry for entry, whichever constructor
+    /// built it and after a union (whose appended entries keep theirs).
+    #[test]
+    fn listed_costs_are_the_arcs_costs() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let n = 25;
+        let m = int_matrix(n, 6, &mut rng);
+        let c = Dense { c: &m, n };
+        let u: Vec<f64> = (0..n).map(|i| (i % 3) as f64).collect();
+        let v: Vec<f64> = (0..n).map(|j| (j % 4) as f64 * 0.5).collect();
+        let reduced = Neighbours::reduced(&c, 4, &u, &v);
+        let union = Neighbours::reduced(&c, 4, &u, &v).union(Neighbours::tied(&c, 2, 7));
+        assert!(union.out.iter().zip(&reduced.out).any(|(a, b)| a.len() > b.len()), "the union adds entries");
+        for nb in [Neighbours::new(&c, 5), Neighbours::tied(&c, 2, 7), reduced, union] {
+            for x in 0..n {
+                assert_eq!(nb.out[x].len(), nb.out_c[x].len());
+                assert_eq!(nb.ins[x].len(), nb.ins_c[x].len());
+                assert!(nb.out[x].iter().zip(&nb.out_c[x]).all(|(&y, &cy)| cy == m[x * n + y as usize]), "out {x}");
+                assert!(nb.ins[x].iter().zip(&nb.ins_c[x]).all(|(&y, &cy)| cy == m[y as usize * n + x]), "in {x}");
+            }
+        }
+    }
+
     #[test]
     fn tied_lists_hold_every_arc_tied_with_the_kth() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
