@@ -198,6 +198,9 @@ pub struct Neighbours {
     /// same paths). Every constructor fills them, so they cannot drift from the lists.
     out_c: Vec<Vec<f64>>,
     ins_c: Vec<Vec<f64>>,
+    /// Every list is ordered by cost ([`Neighbours::by_cost`]): with `prune`, the segment
+    /// exchange stops at the first out-candidate that costs no less than the arc it replaces.
+    sorted: bool,
 }
 
 impl Neighbours {
@@ -242,8 +245,23 @@ impl Neighbours {
         nb.priced(c)
     }
 
+    /// Orders every list by cost, equal costs in their order here. Gain-pruned searches then
+    /// cut each candidate loop short ([`Neighbours::prune`]); the moves they evaluate are the
+    /// same, only in another order, so equal gains may pick another move.
+    pub fn by_cost(mut self) -> Neighbours {
+        let lists = self.out.iter_mut().zip(&mut self.out_c).chain(self.ins.iter_mut().zip(&mut self.ins_c));
+        for (list, costs) in lists {
+            let mut both: Vec<(f64, u32)> = costs.iter().copied().zip(list.iter().copied()).collect();
+            both.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (*costs, *list) = both.into_iter().unzip();
+        }
+        self.sorted = true;
+        self
+    }
+
     /// Appends `o`'s entries missing from each list (with their costs).
     pub fn union(mut self, o: Neighbours) -> Neighbours {
+        self.sorted = false;
         let mine = self.out.iter_mut().zip(&mut self.out_c).chain(self.ins.iter_mut().zip(&mut self.ins_c));
         let theirs = o.out.into_iter().zip(o.out_c).chain(o.ins.into_iter().zip(o.ins_c));
         for ((list, costs), (xs, xc)) in mine.zip(theirs) {
@@ -287,7 +305,7 @@ impl Neighbours {
             },
         );
         let ins = (0..n).map(|j| cols.column(j).iter().map(|&(_, x)| x).collect()).collect();
-        Neighbours { out, ins, prune: false, out_c: Vec::new(), ins_c: Vec::new() }
+        Neighbours { out, ins, prune: false, out_c: Vec::new(), ins_c: Vec::new(), sorted: false }
     }
 }
 
@@ -356,7 +374,13 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
         let cut = t.pre.arc[i];
         for (&e, &cae) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
             let pe = pos(e);
-            if pe < i + 2 || (nb.prune && cae >= cut) {
+            if nb.prune && cae >= cut {
+                if nb.sorted {
+                    break;
+                }
+                continue;
+            }
+            if pe < i + 2 {
                 continue;
             }
             let g1 = cut - cae;
@@ -381,7 +405,13 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
         let cut = t.pre.arc[j];
         for (&g, &cag) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
             let pg = pos(g);
-            if pg < j + 2 || (nb.prune && cag >= cut) {
+            if nb.prune && cag >= cut {
+                if nb.sorted {
+                    break;
+                }
+                continue;
+            }
+            if pg < j + 2 {
                 continue;
             }
             let g1 = cut - cag;
@@ -405,7 +435,13 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
         let cut = t.pre.arc[k];
         for (&b, &cab) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
             let pb = pos(b);
-            if pb == 0 || pb > k || (nb.prune && cab >= cut) {
+            if nb.prune && cab >= cut {
+                if nb.sorted {
+                    break;
+                }
+                continue;
+            }
+            if pb == 0 || pb > k {
                 continue;
             }
             let g1 = cut - cab;
@@ -797,7 +833,12 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let plateau = few && ap.as_ref().is_some_and(|a| !a.tight);
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
-    let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
+    // Ordered by cost on plateau instances only: there the cut-short loops make kicks about 13%
+    // faster (6D N=3 time, 2 threads, 60,000 kicks, seeds 1-6: 0.75-0.79 s against 0.88-0.90
+    // s) and the mean at 1 s is the same (seeds 1-48, 101-148, 201-248: 698.177 against
+    // 698.188), at 10 s lower (seeds 1-8: 697.795 against 697.847, every seed at or below
+    // 697.957 against 6 of 8).
+    let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)).by_cost() } else { nb };
     let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
     // Where the bound is tight, every run starts from the best of a series of randomised
     // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
@@ -952,6 +993,42 @@ mod tests {
 
     /// Tie-completed lists hold exactly the arcs no dearer than the k-th cheapest, capped
     /// (lowest index first among ties), and always the plain k-lists themselves.
+    /// Lists ordered by cost hold the same entries with the same costs, each list in cost
+    /// order; with gain pruning the cut-short segment exchange finds the same best gain from
+    /// every node of every walk (the move may differ only where gains tie).
+    #[test]
+    fn lists_by_cost_find_the_same_best_exchange() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(21);
+        let n = 40;
+        let m = int_matrix(n, 5, &mut rng);
+        let c = Dense { c: &m, n };
+        let (u, v) = (vec![0.5; n], vec![0.25; n]);
+        let lists = || Neighbours { prune: true, ..Neighbours::reduced(&c, 4, &u, &v).union(Neighbours::tied(&c, 2, 9)) };
+        let (plain, sorted) = (lists(), lists().by_cost());
+        for x in 0..n {
+            let mut a = plain.out[x].clone();
+            let mut b = sorted.out[x].clone();
+            a.sort_unstable();
+            b.sort_unstable();
+            assert_eq!(a, b, "out {x}");
+            assert!(sorted.out_c[x].windows(2).all(|p| p[0] <= p[1]) && sorted.ins_c[x].windows(2).all(|p| p[0] <= p[1]));
+            assert!(sorted.out[x].iter().zip(&sorted.out_c[x]).all(|(&y, &cy)| cy == m[x * n + y as usize]));
+            assert!(sorted.ins[x].iter().zip(&sorted.ins_c[x]).all(|(&y, &cy)| cy == m[y as usize * n + x]));
+        }
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut found = 0;
+        for _ in 0..100 {
+            order.shuffle(&mut rng);
+            let t = Tour::arcs_only(&c, &order, 1e-9);
+            for a in 0..n as u32 {
+                let (p, q) = (eval_swap(&t, a, &plain).map(|b| b.0), eval_swap(&t, a, &sorted).map(|b| b.0));
+                assert_eq!(p, q, "node {a}");
+                found += p.is_some() as u32;
+            }
+        }
+        assert!(found > 100, "{found} improving exchanges");
+    }
+
     /// Every list carries its arcs' costs, aligned entry for entry, whichever constructor
     /// built it and after a union (whose appended entries keep theirs).
     #[test]
