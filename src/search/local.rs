@@ -463,6 +463,20 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
 
 /// Best improving exchange of `a` with a point `y` that should follow `a`'s predecessor
 /// (from its out-list) or precede `a`'s successor (from its in-list).
+///
+/// On gain-pruned lists ordered by cost ([`Neighbours::by_cost`]) the candidates come from a
+/// gain rule instead. Exchanging `a` and a non-adjacent `y` replaces two pairs of arcs: into
+/// `a` and `y` (`p(a) -> a`, `p(y) -> y` by `p(a) -> y`, `p(y) -> a`) and out of them (`a -> s(a)`,
+/// `y -> s(y)` by `y -> s(a)`, `a -> s(y)`). An improving exchange gains on one pair, so one
+/// of its new arcs costs less than the arc it replaces in that pair. The candidates are those
+/// `y`: cheaper successors of `p(a)` and predecessors of `s(a)` (each list read only up to its
+/// first arc no cheaper than `a`'s), and the neighbours of the listed `x -> a` and `a -> z` that
+/// cost less than `x -> s(x)` and `p(z) -> z` (`y = s(x)`, `y = p(z)`). So every improving
+/// exchange with its four new arcs listed is found, and fewer than half the lists are read: on
+/// 6D N=3 time (2 threads) kicks are about 13% faster (60,000 kicks, seeds 1-6: 0.74-0.87 s
+/// against 0.86-1.11 s), and the mean is lower, 698.164 against 698.189 at 1 s (seeds 1-48,
+/// 101-148, 201-248) and 697.705 against 697.821 at 10 s (seeds 1-8, every one at or below
+/// 697.957 against 7 of 8).
 fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f64, Move)> {
     let pa = t.pos[a as usize] as usize;
     let last = t.w.len() - 2;
@@ -471,15 +485,49 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
     }
     let mut best: Option<(f64, Move)> = None;
     let (pred, succ) = (t.w[pa - 1], t.w[pa + 1]);
-    for &y in nb.out[pred as usize].iter().chain(&nb.ins[succ as usize]) {
-        let py = t.pos[y as usize] as usize;
+    let mut consider = |py: usize| {
         if py == 0 || py > last || py == pa {
-            continue;
+            return;
         }
         let (p, q) = (pa.min(py), pa.max(py));
         let g = delta::exchange(t.c, &t.w, &t.pre, p, q);
         if g < -t.eps() && best.is_none_or(|(x, _)| g < x) {
             best = Some((g, Move::Exchange { p, q }));
+        }
+    };
+    let pos = |v: u32| t.pos[v as usize] as usize;
+    if !(nb.sorted && nb.prune) {
+        for &y in nb.out[pred as usize].iter().chain(&nb.ins[succ as usize]) {
+            consider(pos(y));
+        }
+        return best;
+    }
+    for (&y, &cy) in nb.out[pred as usize].iter().zip(&nb.out_c[pred as usize]) {
+        if cy >= t.pre.arc[pa - 1] {
+            break;
+        }
+        consider(pos(y));
+    }
+    for (&y, &cy) in nb.ins[succ as usize].iter().zip(&nb.ins_c[succ as usize]) {
+        if cy >= t.pre.arc[pa] {
+            break;
+        }
+        consider(pos(y));
+    }
+    for (&x, &cx) in nb.ins[a as usize].iter().zip(&nb.ins_c[a as usize]) {
+        let px = pos(x);
+        if px <= last && cx < t.pre.arc[px] {
+            consider(px + 1);
+        }
+    }
+    for (&z, &cz) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
+        // The anchor (position 0) also closes the walk, after position `last`.
+        let pz = match pos(z) {
+            0 => last + 1,
+            p => p,
+        };
+        if cz < t.pre.arc[pz - 1] {
+            consider(pz - 1);
         }
     }
     best
@@ -1027,6 +1075,58 @@ mod tests {
             }
         }
         assert!(found > 100, "{found} improving exchanges");
+    }
+
+    /// On gain-pruned lists ordered by cost the point exchange evaluates exactly the partners
+    /// of its gain rule (a brute force over every position finds the same best gain), and every
+    /// improving exchange whose four new arcs are all listed satisfies that rule.
+    #[test]
+    fn exchange_gain_rule_reads_what_it_promises() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(23);
+        let n = 40;
+        let m = int_matrix(n, 5, &mut rng);
+        let c = Dense { c: &m, n };
+        let (u, v) = (vec![0.5; n], vec![0.25; n]);
+        let nb = Neighbours { prune: true, ..Neighbours::reduced(&c, 4, &u, &v).union(Neighbours::tied(&c, 2, 9)) }.by_cost();
+        let cost = |x: u32, y: u32| m[x as usize * n + y as usize];
+        // Arc x -> y in x's out-list, in y's in-list.
+        let out = |x: u32, y: u32| nb.out[x as usize].contains(&y);
+        let ins = |x: u32, y: u32| nb.ins[y as usize].contains(&x);
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let (mut found, mut full) = (0, 0);
+        for _ in 0..100 {
+            order.shuffle(&mut rng);
+            let t = Tour::arcs_only(&c, &order, 1e-9);
+            let last = t.w.len() - 2;
+            for a in 0..n as u32 {
+                let pa = t.pos[a as usize] as usize;
+                let got = eval_exchange(&t, a, &nb).map(|b| b.0);
+                if pa == 0 {
+                    assert_eq!(got, None);
+                    continue;
+                }
+                let (pred, succ) = (t.w[pa - 1], t.w[pa + 1]);
+                let mut want: Option<f64> = None;
+                for py in (1..=last).filter(|&q| q != pa) {
+                    let (yp, y, ys) = (t.w[py - 1], t.w[py], t.w[py + 1]);
+                    let rule = (out(pred, y) && cost(pred, y) < t.pre.arc[pa - 1])
+                        || (ins(y, succ) && cost(y, succ) < t.pre.arc[pa])
+                        || (ins(yp, a) && cost(yp, a) < t.pre.arc[py - 1])
+                        || (out(a, ys) && cost(a, ys) < t.pre.arc[py]);
+                    let g = delta::exchange(&c, &t.w, &t.pre, pa.min(py), pa.max(py));
+                    if rule && g < -1e-9 && want.is_none_or(|w| g < w) {
+                        want = Some(g);
+                    }
+                    if g < -1e-9 && py.abs_diff(pa) > 1 && out(pred, y) && ins(y, succ) && ins(yp, a) && out(a, ys) {
+                        assert!(rule, "improving exchange of {a} and {y} outside the rule");
+                        full += 1;
+                    }
+                }
+                assert_eq!(got, want, "node {a}");
+                found += got.is_some() as u32;
+            }
+        }
+        assert!(found > 100 && full > 10, "{found} improving exchanges, {full} with every new arc listed");
     }
 
     /// Every list carries its arcs' costs, aligned entry for entry, whichever constructor
