@@ -881,12 +881,16 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let plateau = few && ap.as_ref().is_some_and(|a| !a.tight);
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
-    // Ordered by cost on plateau instances only: there the cut-short loops make kicks about 13%
-    // faster (6D N=3 time, 2 threads, 60,000 kicks, seeds 1-6: 0.75-0.79 s against 0.88-0.90
-    // s) and the mean at 1 s is the same (seeds 1-48, 101-148, 201-248: 698.177 against
-    // 698.188), at 10 s lower (seeds 1-8: 697.795 against 697.847, every seed at or below
-    // 697.957 against 6 of 8).
-    let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)).by_cost() } else { nb };
+    let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
+    // Gain-pruned lists (a loose bound) are ordered by cost, which cuts the candidate loops
+    // short. On 6D N=3 time the segment exchange's kicks are about 13% faster (2 threads,
+    // 60,000 kicks, seeds 1-6: 0.75-0.79 s against 0.88-0.90 s), the mean at 1 s the same
+    // (seeds 1-48, 101-148, 201-248: 698.177 against 698.188) and at 10 s lower (seeds 1-8:
+    // 697.795 against 697.847, every seed at or below 697.957 against 6 of 8). With the point
+    // exchange's gain rule as well: 6D N=4 time at 1 s, seeds 1-16, 2947.116 against 2947.252
+    // (as many seeds better as worse); the TSPLIB instances stay optimal at 1 s on 1 and 2
+    // threads.
+    let nb = if nb.prune { nb.by_cost() } else { nb };
     let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
     // Where the bound is tight, every run starts from the best of a series of randomised
     // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
