@@ -245,6 +245,20 @@ impl Neighbours {
         nb.priced(c)
     }
 
+    /// The out-candidates of `v` with their arc costs; with `prune` only those cheaper than
+    /// `cut`, and on lists ordered by cost the loop stops at the first that is not.
+    fn out_below(&self, v: u32, cut: f64) -> impl Iterator<Item = (u32, f64)> + '_ {
+        Self::below(&self.out[v as usize], &self.out_c[v as usize], cut, self.prune, self.sorted)
+    }
+    /// The same for the in-candidates of `v`.
+    fn ins_below(&self, v: u32, cut: f64) -> impl Iterator<Item = (u32, f64)> + '_ {
+        Self::below(&self.ins[v as usize], &self.ins_c[v as usize], cut, self.prune, self.sorted)
+    }
+    fn below<'a>(list: &'a [u32], costs: &'a [f64], cut: f64, prune: bool, sorted: bool) -> impl Iterator<Item = (u32, f64)> + 'a {
+        let gains = move |&(_, c): &(u32, f64)| !prune || c < cut;
+        list.iter().copied().zip(costs.iter().copied()).take_while(move |e| !sorted || gains(e)).filter(gains)
+    }
+
     /// Orders every list by cost, equal costs in their order here. Gain-pruned searches then
     /// cut each candidate loop short ([`Neighbours::prune`]); the moves they evaluate are the
     /// same, only in another order, so equal gains may pick another move.
@@ -372,14 +386,8 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     if i < last {
         let b = t.w[i + 1];
         let cut = t.pre.arc[i];
-        for (&e, &cae) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
+        for (e, cae) in nb.out_below(a, cut) {
             let pe = pos(e);
-            if nb.prune && cae >= cut {
-                if nb.sorted {
-                    break;
-                }
-                continue;
-            }
             if pe < i + 2 {
                 continue;
             }
@@ -403,14 +411,8 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     if j >= 1 && j < last {
         let e = t.w[j + 1];
         let cut = t.pre.arc[j];
-        for (&g, &cag) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
+        for (g, cag) in nb.out_below(a, cut) {
             let pg = pos(g);
-            if nb.prune && cag >= cut {
-                if nb.sorted {
-                    break;
-                }
-                continue;
-            }
             if pg < j + 2 {
                 continue;
             }
@@ -433,14 +435,8 @@ fn eval_swap<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f6
     if k >= 2 {
         let g = t.w[k + 1];
         let cut = t.pre.arc[k];
-        for (&b, &cab) in nb.out[a as usize].iter().zip(&nb.out_c[a as usize]) {
+        for (b, cab) in nb.out_below(a, cut) {
             let pb = pos(b);
-            if nb.prune && cab >= cut {
-                if nb.sorted {
-                    break;
-                }
-                continue;
-            }
             if pb == 0 || pb > k {
                 continue;
             }
@@ -502,16 +498,7 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
         }
         return best;
     }
-    for (&y, &cy) in nb.out[pred as usize].iter().zip(&nb.out_c[pred as usize]) {
-        if cy >= t.pre.arc[pa - 1] {
-            break;
-        }
-        consider(pos(y));
-    }
-    for (&y, &cy) in nb.ins[succ as usize].iter().zip(&nb.ins_c[succ as usize]) {
-        if cy >= t.pre.arc[pa] {
-            break;
-        }
+    for (y, _) in nb.out_below(pred, t.pre.arc[pa - 1]).chain(nb.ins_below(succ, t.pre.arc[pa])) {
         consider(pos(y));
     }
     for (&x, &cx) in nb.ins[a as usize].iter().zip(&nb.ins_c[a as usize]) {
@@ -1043,8 +1030,13 @@ mod tests {
         }
     }
 
-    /// Tie-completed lists hold exactly the arcs no dearer than the k-th cheapest, capped
-    /// (lowest index first among ties), and always the plain k-lists themselves.
+    /// Loose-bound lists as ILS builds them on plateau instances: reduced-cost lists (from
+    /// made-up duals) with tie-completed plain ones, gain-pruned.
+    fn pruned_lists(c: &Dense<'_>) -> Neighbours {
+        let (u, v) = (vec![0.5; c.n], vec![0.25; c.n]);
+        Neighbours { prune: true, ..Neighbours::reduced(c, 4, &u, &v).union(Neighbours::tied(c, 2, 9)) }
+    }
+
     /// Lists ordered by cost hold the same entries with the same costs, each list in cost
     /// order; with gain pruning the cut-short segment exchange finds the same best gain from
     /// every node of every walk (the move may differ only where gains tie).
@@ -1054,9 +1046,7 @@ mod tests {
         let n = 40;
         let m = int_matrix(n, 5, &mut rng);
         let c = Dense { c: &m, n };
-        let (u, v) = (vec![0.5; n], vec![0.25; n]);
-        let lists = || Neighbours { prune: true, ..Neighbours::reduced(&c, 4, &u, &v).union(Neighbours::tied(&c, 2, 9)) };
-        let (plain, sorted) = (lists(), lists().by_cost());
+        let (plain, sorted) = (pruned_lists(&c), pruned_lists(&c).by_cost());
         for x in 0..n {
             let mut a = plain.out[x].clone();
             let mut b = sorted.out[x].clone();
@@ -1090,8 +1080,7 @@ mod tests {
         let n = 40;
         let m = int_matrix(n, 5, &mut rng);
         let c = Dense { c: &m, n };
-        let (u, v) = (vec![0.5; n], vec![0.25; n]);
-        let nb = Neighbours { prune: true, ..Neighbours::reduced(&c, 4, &u, &v).union(Neighbours::tied(&c, 2, 9)) }.by_cost();
+        let nb = pruned_lists(&c).by_cost();
         let cost = |x: u32, y: u32| m[x as usize * n + y as usize];
         // Arc x -> y in x's out-list, in y's in-list.
         let out = |x: u32, y: u32| nb.out[x as usize].contains(&y);
@@ -1156,6 +1145,8 @@ mod tests {
         }
     }
 
+    /// Tie-completed lists hold exactly the arcs no dearer than the k-th cheapest, capped
+    /// (lowest index first among ties), and always the plain k-lists themselves.
     #[test]
     fn tied_lists_hold_every_arc_tied_with_the_kth() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
