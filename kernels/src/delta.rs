@@ -173,6 +173,23 @@ pub fn swap_segments<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: us
     c.c(a, e) + c.c(f, b) + c.c(d, g) - pre.arc[i] - pre.arc[j] - pre.arc[k]
 }
 
+/// Reversing the order of the blocks `X = w[i+1..=j]`, `Y = w[j+1..=k]`, `Z = w[k+1..=l]`
+/// (`A X Y Z B -> A Z Y X B`, each block keeping its orientation; `i < j < k < l`). The four
+/// new arcs pair up as two head swaps, of the arcs at `i` and `k` and of those at `j` and `l`,
+/// neither of which alone leaves a path: the asymmetric double bridge.
+#[inline(always)]
+pub fn three_blocks<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, i: usize, j: usize, k: usize, l: usize) -> f64 {
+    -(head_swap_gain(c, w, pre, i, k) + head_swap_gain(c, w, pre, j, l))
+}
+
+/// What exchanging the heads of the arcs at positions `x < y` saves (`w_x -> w_y+1` and
+/// `w_y -> w_x+1` for the two): half a [`three_blocks`] move.
+#[inline(always)]
+pub fn head_swap_gain<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, x: usize, y: usize) -> f64 {
+    let at = |i: usize| w[i] as usize;
+    pre.arc[x] + pre.arc[y] - c.c(at(x), at(y + 1)) - c.c(at(y), at(x + 1))
+}
+
 /// Exchanging the points at positions `p < q` (`1 <= p`, `q <= len-2`).
 #[inline(always)]
 pub fn exchange<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, p: usize, q: usize) -> f64 {

@@ -46,6 +46,17 @@ pub enum Move {
         /// Second position.
         q: usize,
     },
+    /// Reverse the order of the blocks `w[i+1..=j]`, `w[j+1..=k]`, `w[k+1..=l]`.
+    Reorder {
+        /// Cut after i.
+        i: usize,
+        /// Cut after j.
+        j: usize,
+        /// Cut after k.
+        k: usize,
+        /// Cut after l.
+        l: usize,
+    },
     /// Exchange `w[i+1..=j]` and `w[j+1..=k]`.
     Swap {
         /// Cut after i.
@@ -150,6 +161,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
             Move::Segment { i, j, k, rev } => delta::or_opt(self.c, &self.w, &self.pre, i, j, k, rev),
             Move::Swap { i, j, k } => delta::swap_segments(self.c, &self.w, &self.pre, i, j, k),
             Move::Exchange { p, q } => delta::exchange(self.c, &self.w, &self.pre, p, q),
+            Move::Reorder { i, j, k, l } => delta::three_blocks(self.c, &self.w, &self.pre, i, j, k, l),
         }
     }
     /// Applies a move whose delta is `d`; pushes the nodes it touched onto `touched`.
@@ -161,12 +173,18 @@ impl<'a, C: ArcCost> Tour<'a, C> {
             Move::Segment { i, j, k, .. } => ends(&self.w, &[i - 1, i, j, j + 1, k, k + 1], touched),
             Move::Swap { i, j, k } => ends(&self.w, &[i, i + 1, j, j + 1, k, k + 1], touched),
             Move::Exchange { p, q } => ends(&self.w, &[p - 1, p, p + 1, q - 1, q, q + 1], touched),
+            Move::Reorder { i, j, k, l } => ends(&self.w, &[i, i + 1, j, j + 1, k, k + 1, l, l + 1], touched),
         }
         match m {
             Move::Reverse { i, j } => two_opt::apply(self, i, j),
             Move::Segment { i, j, k, rev } => or_opt::apply(self, i, j, k, rev),
             Move::Swap { i, j, k } => self.exchange_blocks(i, j, k),
             Move::Exchange { p, q } => self.exchange_points(p, q),
+            Move::Reorder { i, j, k, l } => {
+                // X Y Z -> Y Z X -> Z Y X.
+                self.exchange_blocks(i, j, l);
+                self.exchange_blocks(i, i + k - j, i + l - j);
+            }
         }
         self.cost += d;
         debug_assert!(
@@ -332,6 +350,9 @@ pub struct MoveSet {
     pub or_opt: bool,
     /// Orientation-preserving segment exchange (3-opt "or3opt") and point exchange.
     pub swap: bool,
+    /// Three-block reversal (`A X Y Z B -> A Z Y X B`, the asymmetric double bridge) with one
+    /// of its two head swaps at most [`REORDER_SPAN`] positions long ([`eval_reorder`]).
+    pub reorder: bool,
 }
 
 impl MoveSet {
@@ -340,7 +361,7 @@ impl MoveSet {
         self.two_opt || self.or_opt
     }
     /// Every move.
-    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true };
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true };
     /// ILS's moves on plateau instances: segment and point exchange only. Or-opt's unreversed
     /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
     /// evaluation time: without it ILS makes about twice the kicks per second (6D N=3 time, 2
@@ -351,7 +372,7 @@ impl MoveSet {
     /// 698.03. Not everywhere: on 6D N=4 time at 10 s Or-opt's reversed insertions count
     /// (seeds 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05,
     /// 2946.10, 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
-    pub const PLATEAU: MoveSet = MoveSet { two_opt: false, or_opt: false, swap: true };
+    pub const PLATEAU: MoveSet = MoveSet { two_opt: false, or_opt: false, swap: true, reorder: true };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -520,6 +541,90 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
     best
 }
 
+/// Longest short head swap of a three-block reversal ([`eval_reorder`]), in positions. On 6D
+/// N=3 time at 1 s (2 threads, seeds 1-32) the mean best is 698.004 with 6, against 698.166
+/// without the move, 698.249 with 4, 698.014 with 8 and 698.051 with 10; at 4 every kick
+/// pays for the move while it finds too few of the reversals that pay.
+pub const REORDER_SPAN: usize = 6;
+
+/// Best improving three-block reversal (`A X Y Z B -> A Z Y X B`, cuts after `i < j < k < l`,
+/// [`delta::three_blocks`]) in which node `a` ends a cut arc and one of the two head swaps (of
+/// the arcs at `i` and `k`, and at `j` and `l`) spans at most `span` positions.
+///
+/// An improving reversal gains on one of its two head swaps. (1) Every short swap through `a`
+/// that gains is tried, with each long partner whose new arc out of the inside cut `w_r`
+/// (from `w_r`'s out-list) keeps the partial gain positive. (2) Every long swap through `a`
+/// whose first arc gains (out-list of `a`) and which gains as a whole is tried with every short
+/// partner across one of its cuts. These are the non-sequential moves that the segment
+/// exchange cannot reach by improving steps, and that ILS otherwise finds only when a kick
+/// happens to make one: on 6D N=3 time most late improvements were such reversals.
+fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usize) -> Option<(f64, Move)> {
+    let pa = t.pos[a as usize] as usize;
+    let last = t.w.len() - 2;
+    if pa > last || span < 2 {
+        return None;
+    }
+    let hs = |x: usize, y: usize| delta::head_swap_gain(t.c, &t.w, &t.pre, x, y);
+    let arc = &t.pre.arc;
+    let mut best: Option<(f64, Move)> = None;
+    // Keeps gain g of the swaps (x, y) and (p, q) (interleaved) if it is the best so far.
+    let mut offer = |g: f64, x: usize, y: usize, p: usize, q: usize| {
+        if g > t.eps() && best.is_none_or(|(b, _)| -g < b) {
+            let mut c = [x, y, p, q];
+            c.sort_unstable();
+            let [i, j, k, l] = c;
+            debug_assert!(i < j && j < k && k < l && l <= last);
+            debug_assert!((g + delta::three_blocks(t.c, &t.w, &t.pre, i, j, k, l)).abs() <= 1e-9 * g.abs().max(1.0));
+            best = Some((-g, Move::Reorder { i, j, k, l }));
+        }
+    };
+    // The cut before `v`: its arc in (the anchor's is the walk's last arc).
+    let before = |v: u32| match t.pos[v as usize] as usize {
+        0 => last,
+        p => p - 1,
+    };
+    // (1) Short swaps (p, q) through a: a = w_q, then a = w_p.
+    let shorts = (pa.saturating_sub(span)..pa.saturating_sub(1)).map(|p| (p, pa)).chain((pa + 2..=(pa + span).min(last)).map(|q| (pa, q)));
+    for (p, q) in shorts {
+        let gs = hs(p, q);
+        if gs <= 0.0 {
+            continue;
+        }
+        for r in p + 1..q {
+            // w_r -> w_s+1: the long swap of the arcs at r and s, s outside [p, q].
+            for (e, ce) in nb.out_below(t.w[r], gs + arc[r]) {
+                let s = before(e);
+                if s > q || s < p {
+                    offer(gs + arc[r] - ce + arc[s] - t.c.c(t.w[s] as usize, t.w[r + 1] as usize), p, q, r, s);
+                }
+            }
+        }
+    }
+    // (2) Long swaps (x, y) through a, and their short partners: p < x < q < y, x < p < y < q.
+    for (e, _) in nb.out_below(a, arc[pa]) {
+        let (x, y) = match before(e) {
+            s if s >= pa + 2 => (pa, s),
+            s if s + 2 <= pa => (s, pa),
+            _ => continue,
+        };
+        let gl = hs(x, y);
+        if gl <= 0.0 {
+            continue;
+        }
+        for p in x.saturating_sub(span - 1)..x {
+            for q in x + 1..=(p + span).min(y - 1) {
+                offer(gl + hs(p, q), x, y, p, q);
+            }
+        }
+        for p in (x + 1).max(y.saturating_sub(span - 1))..y {
+            for q in y + 1..=(p + span).min(last) {
+                offer(gl + hs(p, q), x, y, p, q);
+            }
+        }
+    }
+    best
+}
+
 /// Queues the nodes of `xs` not queued yet (don't-look bits off).
 pub fn enqueue(queue: &mut VecDeque<u32>, queued: &mut [bool], xs: &[u32]) {
     for &x in xs {
@@ -571,6 +676,9 @@ pub fn descend<C: ArcCost>(
         if moves.swap {
             consider(eval_swap(t, a, nb));
             consider(eval_exchange(t, a, nb));
+        }
+        if moves.reorder {
+            consider(eval_reorder(t, a, nb, REORDER_SPAN));
         }
         if let Some((g, m)) = best {
             touched.clear();
@@ -890,8 +998,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
-        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false },
-        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false },
+        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false, reorder: false },
+        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false, reorder: false },
         _ if plateau => MoveSet::PLATEAU,
         _ => MoveSet::ALL,
     };
@@ -1122,6 +1230,107 @@ mod tests {
         assert!(found > 100 && full > 10, "{found} improving exchanges, {full} with every new arc listed");
     }
 
+    /// Every three-block reversal the evaluation offers improves by what it says (against a
+    /// full recompute after applying it), and a brute force over every cut quadruple with a
+    /// short head swap through the node finds no better one whose first arcs are listed.
+    #[test]
+    fn reorder_moves_gain_what_they_say() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(31);
+        let n = 30;
+        let m = int_matrix(n, 20, &mut rng);
+        let c = Dense { c: &m, n };
+        let nb = pruned_lists(&c).by_cost();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let (mut found, mut touched) = (0, Vec::new());
+        for _ in 0..200 {
+            order.shuffle(&mut rng);
+            let t = Tour::arcs_only(&c, &order, 1e-9);
+            for a in 0..n as u32 {
+                if let Some((g, mv)) = eval_reorder(&t, a, &nb, 6) {
+                    let Move::Reorder { i, j, k, l } = mv else { panic!("{mv:?}") };
+                    assert!(i < j && j < k && k < l && l < t.w.len() - 1, "{mv:?}");
+                    let mut u = t.clone();
+                    u.apply(mv, g, &mut touched);
+                    assert!((walk_cost(&c, &u.w) - (t.cost + g)).abs() < 1e-9, "{mv:?}");
+                    let mut want = t.w[..=i].to_vec();
+                    for r in [(k + 1, l), (j + 1, k), (i + 1, j)] {
+                        want.extend_from_slice(&t.w[r.0..=r.1]);
+                    }
+                    want.extend_from_slice(&t.w[l + 1..]);
+                    assert_eq!(u.w, want);
+                    assert!(g < -1e-9);
+                    found += 1;
+                }
+            }
+        }
+        assert!(found > 100, "{found} improving reversals");
+    }
+
+    /// The three-block reversal evaluates exactly the moves of its rule: a brute force over
+    /// every cut quadruple, keeping those that (1) have a gaining short swap through the node
+    /// whose long partner's arc out of the inside cut is listed and keeps the partial gain
+    /// positive, or (2) have a gaining long swap through the node whose arc out of it is listed
+    /// and gains, with a short partner, finds the same best gain from every node of every walk,
+    /// on lists in cost order and in list order, with and without gain pruning.
+    #[test]
+    fn reorder_rule_reads_what_it_promises() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(33);
+        let n = 24;
+        let span = 4;
+        let m = int_matrix(n, 12, &mut rng);
+        let c = Dense { c: &m, n };
+        let cost = |x: u32, y: u32| m[x as usize * n + y as usize];
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut found = 0;
+        let unpruned = |nb: Neighbours| Neighbours { prune: false, ..nb };
+        for nb in [pruned_lists(&c), pruned_lists(&c).by_cost(), unpruned(pruned_lists(&c))] {
+            for _ in 0..60 {
+                order.shuffle(&mut rng);
+                let t = Tour::arcs_only(&c, &order, 1e-9);
+                let last = t.w.len() - 2;
+                let (w, arc) = (&t.w, &t.pre.arc);
+                let hs = |x: usize, y: usize| arc[x] + arc[y] - cost(w[x], w[y + 1]) - cost(w[y], w[x + 1]);
+                let listed = |x: u32, y: u32, below: f64| nb.out[x as usize].contains(&y) && (!nb.prune || cost(x, y) < below);
+                for a in 0..n as u32 {
+                    let pa = t.pos[a as usize] as usize;
+                    let mut want: Option<f64> = None;
+                    for i in 0..=last {
+                        for j in i + 1..=last {
+                            for k in j + 1..=last {
+                                for l in k + 1..=last {
+                                    let g = hs(i, k) + hs(j, l);
+                                    let mut rule = false;
+                                    for ((p, q), (x, y)) in [((i, k), (j, l)), ((j, l), (i, k))] {
+                                        // (p, q) short and gaining through a; r inside, s outside.
+                                        let (r, s) = if x > p && x < q { (x, y) } else { (y, x) };
+                                        let short = q - p <= span && (pa == p || pa == q) && hs(p, q) > 0.0;
+                                        rule |= short && listed(w[r], w[s + 1], hs(p, q) + arc[r]);
+                                        // (x, y) long through a, its arc out of a gaining.
+                                        let out_of_a = if pa == x {
+                                            Some(w[y + 1])
+                                        } else if pa == y {
+                                            Some(w[x + 1])
+                                        } else {
+                                            None
+                                        };
+                                        rule |= q - p <= span && hs(x, y) > 0.0 && out_of_a.is_some_and(|e| listed(a, e, arc[pa]));
+                                    }
+                                    if rule && g > 1e-9 && want.is_none_or(|b| -g < b) {
+                                        want = Some(-g);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    let got = eval_reorder(&t, a, &nb, span).map(|b| b.0);
+                    assert_eq!(got, want, "node {a}");
+                    found += got.is_some() as u32;
+                }
+            }
+        }
+        assert!(found > 100, "{found} improving reversals");
+    }
+
     /// Every list carries its arcs' costs, aligned entry for entry, whichever constructor
     /// built it and after a union (whose appended entries keep theirs).
     #[test]
@@ -1267,7 +1476,7 @@ mod tests {
             let mut t = Tour::new(&c, &order, 1e-9);
             // Don't-look bits can leave a move that a later move made improving at a node not
             // re-examined, so search again from every node until a pass finds nothing.
-            while local_search(&mut t, &nb, MoveSet { two_opt: false, or_opt: false, swap: true }, &Stop::new()) > 0 {}
+            while local_search(&mut t, &nb, MoveSet { two_opt: false, or_opt: false, swap: true, reorder: false }, &Stop::new()) > 0 {}
             let last = t.w.len() - 2;
             for i in 0..last {
                 for j in i + 1..last {
