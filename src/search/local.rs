@@ -362,7 +362,8 @@ impl MoveSet {
     }
     /// Every move.
     pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true };
-    /// ILS's moves on plateau instances: segment and point exchange only. Or-opt's unreversed
+    /// ILS's moves on plateau instances: segment and point exchange and the three-block reversal,
+    /// no Or-opt or 2-opt. Or-opt's unreversed
     /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
     /// evaluation time: without it ILS makes about twice the kicks per second (6D N=3 time, 2
     /// threads, seeds 1-48: 698.67 at 1 s against 698.83). Reversals rarely pay where the
