@@ -548,12 +548,21 @@ fn eval_exchange<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option
 /// pays for the move while it finds too few of the reversals that pay.
 pub const REORDER_SPAN: usize = 6;
 
+/// Farthest the run swap of [`eval_reorder`] looks for the end of a run: on 6D time the
+/// stretches of cheap arcs cover up to 54 points. With it (and `REORDER_SPAN` 6), 6D N=3 time at
+/// 1 s (2 threads): mean 697.927 over seeds 1-32, 19 runs at or below 697.957, against 697.990
+/// and 12 without; with 20: 697.947 (seeds 1-32) and 697.945 (seeds 33-64, against 697.991).
+pub const REORDER_RUN: usize = 60;
+
 /// Best improving three-block reversal (`A X Y Z B -> A Z Y X B`, cuts after `i < j < k < l`,
 /// [`delta::three_blocks`]) in which node `a` ends a cut arc and one of the two head swaps (of
 /// the arcs at `i` and `k`, and at `j` and `l`) spans at most `span` positions.
 ///
 /// An improving reversal gains on one of its two head swaps. (1) Every short swap through `a`
-/// that gains is tried, with each long partner whose new arc out of the inside cut `w_r`
+/// that gains is tried (and the swaps of `a`'s arc with the nearest arcs at least as dear
+/// before and after it, across the runs of cheaper arcs between: on 6D time those runs are
+/// the stretches of 0.79 and 1.0 inside a component, up to 54 points long), with each long
+/// partner whose new arc out of the inside cut `w_r`
 /// (from `w_r`'s out-list) keeps the partial gain positive. (2) Every long swap through `a`
 /// whose first arc gains (out-list of `a`) and which gains as a whole is tried with every short
 /// partner across one of its cuts. These are the non-sequential moves that the segment
@@ -584,8 +593,17 @@ fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usiz
         0 => last,
         p => p - 1,
     };
-    // (1) Short swaps (p, q) through a: a = w_q, then a = w_p.
-    let shorts = (pa.saturating_sub(span)..pa.saturating_sub(1)).map(|p| (p, pa)).chain((pa + 2..=(pa + span).min(last)).map(|q| (pa, q)));
+    // (1) Short swaps (p, q) through a: a = w_q, then a = w_p; then the swaps across the runs of
+    // cheaper arcs before and after a's arc (to the nearest arc at least as dear, up to
+    // `REORDER_RUN` positions away), where those are longer than `span`.
+    let dear = |p: &usize| arc[*p] >= arc[pa];
+    let after = (pa + 1..=(pa + REORDER_RUN).min(last)).find(dear).filter(|&q| q > pa + span).map(|q| (pa, q));
+    let before_a = (pa.saturating_sub(REORDER_RUN)..pa).rev().find(dear).filter(|&p| p + span < pa).map(|p| (p, pa));
+    let shorts = (pa.saturating_sub(span)..pa.saturating_sub(1))
+        .map(|p| (p, pa))
+        .chain((pa + 2..=(pa + span).min(last)).map(|q| (pa, q)))
+        .chain(before_a)
+        .chain(after);
     for (p, q) in shorts {
         let gs = hs(p, q);
         if gs <= 0.0 {
@@ -1269,6 +1287,7 @@ mod tests {
 
     /// The three-block reversal evaluates exactly the moves of its rule: a brute force over
     /// every cut quadruple, keeping those that (1) have a gaining short swap through the node
+    /// (or a swap across the run of cheaper arcs next to the node's arc)
     /// whose long partner's arc out of the inside cut is listed and keeps the partial gain
     /// positive, or (2) have a gaining long swap through the node whose arc out of it is listed
     /// and gains, with a short partner, finds the same best gain from every node of every walk,
@@ -1304,7 +1323,12 @@ mod tests {
                                     for ((p, q), (x, y)) in [((i, k), (j, l)), ((j, l), (i, k))] {
                                         // (p, q) short and gaining through a; r inside, s outside.
                                         let (r, s) = if x > p && x < q { (x, y) } else { (y, x) };
-                                        let short = q - p <= span && (pa == p || pa == q) && hs(p, q) > 0.0;
+                                        // Or the swap across the run of cheaper arcs after (before) a's.
+                                        let run = |from: usize, to: usize| {
+                                            (from + 1..to).all(|r| arc[r] < arc[pa]) && arc[if pa == p { q } else { p }] >= arc[pa]
+                                        };
+                                        let near = q - p <= span || q - p <= REORDER_RUN && run(p, q);
+                                        let short = near && (pa == p || pa == q) && hs(p, q) > 0.0;
                                         rule |= short && listed(w[r], w[s + 1], hs(p, q) + arc[r]);
                                         // (x, y) long through a, its arc out of a gaining.
                                         let out_of_a = if pa == x {
