@@ -214,6 +214,42 @@ mod tests {
         (0..n * n).map(|k| ((k * 2654435761usize) % 1000) as f64 / 10.0).collect()
     }
 
+    /// The three-block reversal's delta is the recomputed change for every cut quadruple of a
+    /// closed walk, and it is the two head swaps' gains, negated.
+    #[test]
+    fn three_block_delta_matches_recompute() {
+        let n = 10;
+        let m = inst(n);
+        let c = Dense { c: &m, n };
+        let w: Vec<u32> = (0..n as u32).chain([0]).collect();
+        let pre = {
+            let mut p = Prefix::arcs_only();
+            p.build(&c, &w);
+            p
+        };
+        let base = walk_cost(&c, &w);
+        let last = w.len() - 2;
+        let mut seen = 0;
+        for i in 0..=last {
+            for j in i + 1..=last {
+                for k in j + 1..=last {
+                    for l in k + 1..=last {
+                        let mut v = w[..=i].to_vec();
+                        v.extend_from_slice(&w[k + 1..=l]);
+                        v.extend_from_slice(&w[j + 1..=k]);
+                        v.extend_from_slice(&w[i + 1..=j]);
+                        v.extend_from_slice(&w[l + 1..]);
+                        let d = three_blocks(&c, &w, &pre, i, j, k, l);
+                        assert!((walk_cost(&c, &v) - base - d).abs() < 1e-9, "{i} {j} {k} {l}");
+                        assert_eq!(d, -(head_swap_gain(&c, &w, &pre, i, k) + head_swap_gain(&c, &w, &pre, j, l)));
+                        seen += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(seen, 210);
+    }
+
     #[test]
     fn deltas_match_recompute() {
         let n = 9;

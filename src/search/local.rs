@@ -351,7 +351,8 @@ pub struct MoveSet {
     /// Orientation-preserving segment exchange (3-opt "or3opt") and point exchange.
     pub swap: bool,
     /// Three-block reversal (`A X Y Z B -> A Z Y X B`, the asymmetric double bridge) with one
-    /// of its two head swaps at most [`REORDER_SPAN`] positions long ([`eval_reorder`]).
+    /// of its two head swaps short: at most [`REORDER_SPAN`] positions long, or across a run of
+    /// cheaper arcs next to a node's arc ([`eval_reorder`]).
     pub reorder: bool,
 }
 
