@@ -11,9 +11,8 @@
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
-use super::local::{descend, enqueue, local_search, MoveSet, Neighbours, Tour};
+use super::local::{descend, enqueue, local_search, Move, MoveSet, Neighbours, Tour};
 use super::{task_rng, Options};
-use phasetsp_kernels::delta;
 use phasetsp_kernels::path_cost::ArcCost;
 use rand::seq::SliceRandom;
 use rand::Rng;
@@ -190,23 +189,15 @@ fn exchange_blocks<C: ArcCost>(t: &mut Tour<'_, C>, nb: &Neighbours, rng: &mut i
         let (a, b) = (cuts[rng.gen_range(1..want - 1)], cuts[rng.gen_range(1..want - 1)]);
         (a.min(b), a.max(b))
     };
-    if j < j2 {
+    let m = if j < j2 {
         // Three blocks X Y Z -> Z Y X: all four cut arcs change, so no single exchange of the
         // repair undoes it (it undoes 92% of two-block exchanges, restoring the very walk).
-        let arc = |p: usize, q: usize| t.c.c(t.w[p] as usize, t.w[q] as usize);
-        let d =
-            arc(i, j2 + 1) + arc(k, j + 1) + arc(j2, i + 1) + arc(j, k + 1) - t.pre.arc[i] - t.pre.arc[j] - t.pre.arc[j2] - t.pre.arc[k];
-        touched.extend([i, i + 1, j, j + 1, j2, j2 + 1, k, k + 1].map(|q| t.w[q]));
-        // X Y Z -> Y Z X -> Z Y X.
-        t.exchange_blocks(i, j, k);
-        t.exchange_blocks(i, i + j2 - j, i + k - j);
-        t.cost += d;
-        return true;
-    }
-    let d = delta::swap_segments(t.c, &t.w, &t.pre, i, j, k);
-    touched.extend([i, i + 1, j, j + 1, k, k + 1].map(|q| t.w[q]));
-    t.exchange_blocks(i, j, k);
-    t.cost += d;
+        Move::Reorder { i, j, k: j2, l: k }
+    } else {
+        Move::Swap { i, j, k }
+    };
+    let d = t.delta(m);
+    t.apply(m, d, touched);
     true
 }
 

@@ -557,7 +557,8 @@ pub const REORDER_RUN: usize = 60;
 
 /// Best improving three-block reversal (`A X Y Z B -> A Z Y X B`, cuts after `i < j < k < l`,
 /// [`delta::three_blocks`]) in which node `a` ends a cut arc and one of the two head swaps (of
-/// the arcs at `i` and `k`, and at `j` and `l`) spans at most `span` positions.
+/// the arcs at `i` and `k`, and at `j` and `l`) is short: at most `span` positions, or across a
+/// run of cheaper arcs next to `a`'s.
 ///
 /// An improving reversal gains on one of its two head swaps. (1) Every short swap through `a`
 /// that gains is tried (and the swaps of `a`'s arc with the nearest arcs at least as dear
@@ -1251,8 +1252,7 @@ mod tests {
     }
 
     /// Every three-block reversal the evaluation offers improves by what it says (against a
-    /// full recompute after applying it), and a brute force over every cut quadruple with a
-    /// short head swap through the node finds no better one whose first arcs are listed.
+    /// full recompute after applying it) and, applied, leaves the blocks in reversed order.
     #[test]
     fn reorder_moves_gain_what_they_say() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(31);
