@@ -14,11 +14,11 @@ pub enum Error {
         msg: String,
     },
     /// A file could not be parsed.
-    #[error("{path}: line {line}: {msg}")]
+    #[error("{}: {}{msg}", .path.display(), at_line(*.line))]
     Parse {
         /// The file.
         path: PathBuf,
-        /// 1-based line number (0 when not known).
+        /// 1-based line number (0 when not known or not one line's fault: then not printed).
         line: usize,
         /// What is wrong.
         msg: String,
@@ -117,4 +117,13 @@ pub fn write_atomic(path: &std::path::Path, f: impl FnOnce(&mut dyn std::io::Wri
     }
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
+}
+
+/// `line N: ` for a known line, nothing for 0.
+fn at_line(line: usize) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!("line {line}: ")
+    }
 }

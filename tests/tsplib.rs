@@ -74,11 +74,17 @@ fn malformed_files_are_rejected_with_a_reason() {
         (SMALL.replace("FULL_MATRIX", "UPPER_ROW"), "FULL_MATRIX"),
         (SMALL.replace("TYPE: ATSP", "TYPE: CVRP"), "TYPE"),
         (SMALL.replace("5 6 9999", "5 6 9999 7"), "more than"),
+        (SMALL.replace("EDGE_WEIGHT_TYPE: EXPLICIT\n", ""), "missing EDGE_WEIGHT_TYPE"),
+        (SMALL.replace("EXPLICIT", "EUC_2D"), "\"EUC_2D\" is not supported"),
+        (SMALL.replace("EDGE_WEIGHT_FORMAT: FULL_MATRIX\n", ""), "missing EDGE_WEIGHT_FORMAT"),
     ];
     for (text, want) in cases {
         let e = parse(&text).expect_err(want);
         assert!(e.contains(want), "{e:?} should mention {want:?}");
+        // A line number is given only where one line is at fault.
+        assert!(!e.contains("line 0"), "{e:?}");
     }
+    assert!(parse(&SMALL.replace("5 6", "5 nan")).unwrap_err().starts_with("t.atsp: line 9: "));
 }
 
 proptest! {

@@ -82,11 +82,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
         }
     }
     let n = dim.ok_or_else(|| err(0, "missing DIMENSION".into()))?;
-    if ewt.as_deref() != Some("EXPLICIT") {
-        return Err(err(0, format!("EDGE_WEIGHT_TYPE {:?} is not supported (EXPLICIT only)", ewt.unwrap_or_default())));
+    match ewt.as_deref() {
+        Some("EXPLICIT") => {}
+        None => return Err(err(0, "missing EDGE_WEIGHT_TYPE (EXPLICIT expected)".into())),
+        Some(t) => return Err(err(0, format!("EDGE_WEIGHT_TYPE {t:?} is not supported (EXPLICIT only)"))),
     }
-    if ewf.as_deref() != Some("FULL_MATRIX") {
-        return Err(err(0, format!("EDGE_WEIGHT_FORMAT {:?} is not supported (FULL_MATRIX only)", ewf.unwrap_or_default())));
+    match ewf.as_deref() {
+        Some("FULL_MATRIX") => {}
+        None => return Err(err(0, "missing EDGE_WEIGHT_FORMAT (FULL_MATRIX expected)".into())),
+        Some(f) => return Err(err(0, format!("EDGE_WEIGHT_FORMAT {f:?} is not supported (FULL_MATRIX only)"))),
     }
     let start = section_line.ok_or_else(|| err(0, "missing EDGE_WEIGHT_SECTION".into()))?;
     let want = n * n;
