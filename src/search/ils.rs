@@ -157,7 +157,7 @@ fn shuffle_run<C: ArcCost>(t: &mut Tour<'_, C>, seg: usize, stalled: bool, rng: 
 
 /// Whether the arc leaving position `p` is bad (see `GOOD_ARCS`).
 fn is_bad<C: ArcCost>(t: &Tour<'_, C>, nb: &Neighbours, p: usize) -> bool {
-    let cand = &nb.out[t.w[p] as usize];
+    let cand = nb.out(t.w[p]);
     !cand[..GOOD_ARCS.min(cand.len())].contains(&t.w[p + 1])
 }
 
@@ -267,7 +267,7 @@ mod tests {
             assert_eq!(t.pre.arc, fresh.pre.arc, "arc costs after the kick");
             let new = arcs(&t);
             let removed: Vec<_> = old.iter().filter(|a| !new.contains(a)).collect();
-            let bad = |&&(a, b): &&(u32, u32)| !nb.out[a as usize][..GOOD_ARCS].contains(&b);
+            let bad = |&&(a, b): &&(u32, u32)| !nb.out(a)[..GOOD_ARCS].contains(&b);
             assert!(removed.iter().all(bad), "cut a good arc");
             match touched.len() {
                 8 => {

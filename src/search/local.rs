@@ -200,10 +200,11 @@ impl<'a, C: ArcCost> Tour<'a, C> {
 
 /// Out- and in-neighbour lists (K cheapest successors / predecessors of every node).
 pub struct Neighbours {
-    /// `out[a]`: cheapest `a -> x`.
-    pub out: Vec<Vec<u32>>,
+    /// `out[a]`: cheapest `a -> x`. Private, like `ins`: the cost arrays beside them must stay
+    /// aligned, which only the constructors do.
+    out: Vec<Vec<u32>>,
     /// `ins[b]`: cheapest `x -> b`.
-    pub ins: Vec<Vec<u32>>,
+    ins: Vec<Vec<u32>>,
     /// Evaluate only candidates whose first new arc is cheaper than the arc it replaces (the
     /// positive-gain rule of Lin-Kernighan): about 1.5x more kicks per second. It pays where the
     /// assignment bound is loose (6D N=3 time: 699.06 against 699.37 at 1 s, mean of 8 seeds) and
@@ -222,6 +223,16 @@ pub struct Neighbours {
 }
 
 impl Neighbours {
+    /// The out-candidates of `a` (successors `a -> x`).
+    #[inline(always)]
+    pub fn out(&self, a: u32) -> &[u32] {
+        &self.out[a as usize]
+    }
+    /// The in-candidates of `b` (predecessors `x -> b`).
+    #[inline(always)]
+    pub fn ins(&self, b: u32) -> &[u32] {
+        &self.ins[b as usize]
+    }
     /// Stores every listed arc's cost beside it.
     fn priced<C: ArcCost>(mut self, c: &C) -> Neighbours {
         self.out_c = self.out.iter().enumerate().map(|(a, l)| l.iter().map(|&x| c.c(a, x as usize)).collect()).collect();

@@ -12,7 +12,6 @@ pub const MAX_SEGMENT: usize = 3;
 /// where `x` is an in-neighbour of the segment's new head or `y` an out-neighbour of its new
 /// tail.
 pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<(f64, Move)> {
-    let (ins, outs) = (&nb.ins, &nb.out);
     let pa = t.pos[a as usize] as usize;
     let last = t.w.len() - 2;
     if pa == 0 || pa > last {
@@ -32,11 +31,13 @@ pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<
                 // Pruned: only insertion arcs x -> y that the new arc next to them undercuts
                 // (x -> head or tail -> y cheaper than x -> y).
                 let c = |x: u32, y: u32| t.c.c(x as usize, y as usize);
-                let before = ins[head as usize]
+                let before = nb
+                    .ins(head)
                     .iter()
                     .map(|&x| t.pos[x as usize] as usize)
                     .filter(|&k| k <= last && (!nb.prune || c(t.w[k], head) < t.pre.arc[k]));
-                let after = outs[tail as usize]
+                let after = nb
+                    .out(tail)
                     .iter()
                     .map(|&y| (t.pos[y as usize] as usize).wrapping_sub(1))
                     .filter(|&k| k <= last && (!nb.prune || c(tail, t.w[k + 1]) < t.pre.arc[k]));
