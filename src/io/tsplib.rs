@@ -82,16 +82,14 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
         }
     }
     let n = dim.ok_or_else(|| err(0, "missing DIMENSION".into()))?;
-    match ewt.as_deref() {
-        Some("EXPLICIT") => {}
-        None => return Err(err(0, "missing EDGE_WEIGHT_TYPE (EXPLICIT expected)".into())),
-        Some(t) => return Err(err(0, format!("EDGE_WEIGHT_TYPE {t:?} is not supported (EXPLICIT only)"))),
-    }
-    match ewf.as_deref() {
-        Some("FULL_MATRIX") => {}
-        None => return Err(err(0, "missing EDGE_WEIGHT_FORMAT (FULL_MATRIX expected)".into())),
-        Some(f) => return Err(err(0, format!("EDGE_WEIGHT_FORMAT {f:?} is not supported (FULL_MATRIX only)"))),
-    }
+    // The one value of a header keyword that is read here.
+    let require = |key: &str, got: Option<String>, want: &str| match got.as_deref() {
+        Some(v) if v == want => Ok(()),
+        None => Err(err(0, format!("missing {key} ({want} expected)"))),
+        Some(v) => Err(err(0, format!("{key} {v:?} is not supported ({want} only)"))),
+    };
+    require("EDGE_WEIGHT_TYPE", ewt, "EXPLICIT")?;
+    require("EDGE_WEIGHT_FORMAT", ewf, "FULL_MATRIX")?;
     let start = section_line.ok_or_else(|| err(0, "missing EDGE_WEIGHT_SECTION".into()))?;
     let want = n * n;
     let mut data = Vec::with_capacity(want);
