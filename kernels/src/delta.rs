@@ -205,6 +205,21 @@ pub fn exchange<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, p: usize, q: usize) 
     }
 }
 
+/// The largest gain of a short head swap: of the arcs at positions `p < q` with
+/// `2 <= q - p <= span` (0 where none gains). A three-block reversal gains only if its two
+/// head swaps' gains sum to more than zero, so a long swap that loses more than this cannot be
+/// made up for by a short partner anywhere in the walk.
+pub fn max_short_head_swap_gain<C: ArcCost>(c: &C, w: &[u32], pre: &Prefix, span: usize) -> f64 {
+    let last = w.len().saturating_sub(2);
+    let mut best = 0.0f64;
+    for p in 0..=last {
+        for q in p + 2..=(p + span).min(last) {
+            best = best.max(head_swap_gain(c, w, pre, p, q));
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -248,6 +263,39 @@ mod tests {
             }
         }
         assert_eq!(seen, 210);
+    }
+
+    /// The largest short head swap gain is that of some short swap (or 0), and no short swap
+    /// gains more; a longer span can only raise it.
+    #[test]
+    fn max_short_head_swap_gain_bounds_every_short_swap() {
+        let n = 12;
+        let m = inst(n);
+        let c = Dense { c: &m, n };
+        let mut w: Vec<u32> = (0..n as u32).chain([0]).collect();
+        let mut pre = Prefix::arcs_only();
+        let mut rising = 0;
+        for round in 0..40u32 {
+            // A fixed permutation of the inner points per round: many walks, no RNG needed.
+            w[1..n].rotate_left(round as usize % (n - 1));
+            w.swap(1 + round as usize % (n - 2), 2 + (round as usize * 7) % (n - 2));
+            pre.build(&c, &w);
+            let last = w.len() - 2;
+            let mut prev = 0.0;
+            for span in 2..=6 {
+                let g = max_short_head_swap_gain(&c, &w, &pre, span);
+                let gains: Vec<f64> = (0..=last)
+                    .flat_map(|p| (p + 2..=(p + span).min(last)).map(move |q| (p, q)))
+                    .map(|(p, q)| head_swap_gain(&c, &w, &pre, p, q))
+                    .collect();
+                assert!(gains.iter().all(|&x| x <= g), "span {span}");
+                assert!(g == 0.0 || gains.contains(&g), "span {span}");
+                assert!(g >= prev);
+                rising += (g > prev) as u32;
+                prev = g;
+            }
+        }
+        assert!(rising > 10, "{rising}");
     }
 
     #[test]

@@ -6,13 +6,16 @@
 //! best candidates), which moves whole stretches of good arcs at once and keeps them intact.
 //! After a long stall without a new best, the kicked tour is kept even if worse
 //! ([`Escape::Kick`]), or, for runs whose start may hold them, every second stall restarts
-//! from a random order ([`Escape::Restart`]).
+//! from a random order ([`Escape::Restart`]). Every [`SLACK_EVERY`] kicks the run sets the
+//! three-block reversal's slack ([`MoveSet::reorder_slack`]) to the largest short head swap
+//! gain in its walk, so that the repair finds such reversals from either end.
 //!
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
-use super::local::{descend, enqueue, local_search, Move, MoveSet, Neighbours, Tour};
+use super::local::{descend, enqueue, local_search, Move, MoveSet, Neighbours, Tour, REORDER_SPAN};
 use super::{task_rng, Options};
+use phasetsp_kernels::delta::max_short_head_swap_gain;
 use phasetsp_kernels::path_cost::ArcCost;
 use rand::seq::SliceRandom;
 use rand::Rng;
@@ -42,6 +45,10 @@ pub const STALL_PER_NODE: u64 = 20;
 /// each left one seed short. Not everywhere: with 40 rather than 20, ftv70 missed its optimum
 /// at 1 s on one thread (1954); ftv70 is no plateau instance.
 pub const PLATEAU_STALL_PER_NODE: u64 = 120;
+/// Kicks between two refreshes of the reversal's slack ([`MoveSet::reorder_slack`]): the
+/// largest short swap gain in the walk, one pass over it (about as long as a kick) that changes
+/// slowly as the walk drifts.
+pub const SLACK_EVERY: u64 = 256;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
@@ -71,6 +78,7 @@ pub fn iterate<C: ArcCost>(
     stall_per_node: u64,
     moves: MoveSet,
 ) -> (u64, bool) {
+    let mut moves = moves;
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
@@ -113,6 +121,9 @@ pub fn iterate<C: ArcCost>(
                 best.clone_from(t);
             }
             continue;
+        }
+        if moves.reorder && it % SLACK_EVERY == 1 {
+            moves.reorder_slack = max_short_head_swap_gain(t.c, &t.w, &t.pre, REORDER_SPAN) + t.eps();
         }
         touched.clear();
         if stall >= stall_limit || rng.gen_range(0..BLOCK_KICK_EVERY) != 0 || !exchange_blocks(t, nb, &mut rng, &mut touched) {

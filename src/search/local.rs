@@ -353,7 +353,7 @@ impl Neighbours {
 }
 
 /// Which moves a local search uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MoveSet {
     /// Segment reversal.
     pub two_opt: bool,
@@ -365,6 +365,11 @@ pub struct MoveSet {
     /// of its two head swaps short: at most [`REORDER_SPAN`] positions long, or across a run of
     /// cheaper arcs next to a node's arc ([`eval_reorder`]).
     pub reorder: bool,
+    /// How much the long head swap of a three-block reversal found from one of its own cuts
+    /// may lose (and its arc out of the node cost more than the arc it replaces), for a short
+    /// partner beside its far cut to make up: part (2) of [`eval_reorder`]. 0 in the constants;
+    /// ILS sets it to the largest short swap gain in its walk ([`crate::search::ils`]).
+    pub reorder_slack: f64,
 }
 
 impl MoveSet {
@@ -373,7 +378,7 @@ impl MoveSet {
         self.two_opt || self.or_opt
     }
     /// Every move.
-    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true };
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true, reorder_slack: 0.0 };
     /// ILS's moves on plateau instances: segment and point exchange and the three-block reversal,
     /// no Or-opt or 2-opt. Or-opt's unreversed
     /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
@@ -385,7 +390,7 @@ impl MoveSet {
     /// 698.03. Not everywhere: on 6D N=4 time at 10 s Or-opt's reversed insertions count
     /// (seeds 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05,
     /// 2946.10, 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
-    pub const PLATEAU: MoveSet = MoveSet { two_opt: false, or_opt: false, swap: true, reorder: true };
+    pub const PLATEAU: MoveSet = MoveSet { two_opt: false, or_opt: false, swap: true, reorder: true, reorder_slack: 0.0 };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -577,11 +582,21 @@ pub const REORDER_RUN: usize = 60;
 /// the stretches of 0.79 and 1.0 inside a component, up to 54 points long), with each long
 /// partner whose new arc out of the inside cut `w_r`
 /// (from `w_r`'s out-list) keeps the partial gain positive. (2) Every long swap through `a`
-/// whose first arc gains (out-list of `a`) and which gains as a whole is tried with every short
-/// partner across one of its cuts. These are the non-sequential moves that the segment
-/// exchange cannot reach by improving steps, and that ILS otherwise finds only when a kick
-/// happens to make one: on 6D N=3 time most late improvements were such reversals.
-fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usize) -> Option<(f64, Move)> {
+/// that loses less than `slack` as a whole, and whose first arc (out-list of `a`) costs less
+/// than the arc it replaces plus `slack`, is tried with every short partner across one of its
+/// cuts. These are the non-sequential moves that the segment exchange cannot reach by
+/// improving steps, and that ILS otherwise finds only when a kick happens to make one: on 6D
+/// N=3 time most late improvements were such reversals.
+///
+/// With `slack` 0, (2) finds only reversals whose long swap gains. A reversal whose short swap
+/// gains and whose long swap loses less is then found only from the short swap's nodes; but
+/// such short swaps wait in the walk for a partner, which appears where the walk drifts, far
+/// from them, so that a kick must happen to touch them within the few kicks before the partner
+/// drifts away again. With `slack` the largest short swap gain in the walk, the repair finds
+/// them from the partner's end as soon as it appears: on 6D N=3 time at 1 s (2 threads, run
+/// interleaved seed by seed with the build before) 88 of 128 seeds at or below 697.957 against
+/// 62 (seeds 321-448), mean 697.887 against 697.947, though kicks are 10-30% slower.
+fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usize, slack: f64) -> Option<(f64, Move)> {
     let pa = t.pos[a as usize] as usize;
     let last = t.w.len() - 2;
     if pa > last || span < 2 {
@@ -633,14 +648,14 @@ fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usiz
         }
     }
     // (2) Long swaps (x, y) through a, and their short partners: p < x < q < y, x < p < y < q.
-    for (e, _) in nb.out_below(a, arc[pa]) {
+    for (e, _) in nb.out_below(a, arc[pa] + slack) {
         let (x, y) = match before(e) {
             s if s >= pa + 2 => (pa, s),
             s if s + 2 <= pa => (s, pa),
             _ => continue,
         };
         let gl = hs(x, y);
-        if gl <= 0.0 {
+        if gl <= -slack {
             continue;
         }
         for p in x.saturating_sub(span - 1)..x {
@@ -710,7 +725,7 @@ pub fn descend<C: ArcCost>(
             consider(eval_exchange(t, a, nb));
         }
         if moves.reorder {
-            consider(eval_reorder(t, a, nb, REORDER_SPAN));
+            consider(eval_reorder(t, a, nb, REORDER_SPAN, moves.reorder_slack));
         }
         if let Some((g, m)) = best {
             touched.clear();
@@ -1030,8 +1045,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
-        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false, reorder: false },
-        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false, reorder: false },
+        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false, reorder: false, reorder_slack: 0.0 },
+        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false, reorder: false, reorder_slack: 0.0 },
         _ if plateau => MoveSet::PLATEAU,
         _ => MoveSet::ALL,
     };
@@ -1273,11 +1288,12 @@ mod tests {
         let nb = pruned_lists(&c).by_cost();
         let mut order: Vec<u32> = (0..n as u32).collect();
         let (mut found, mut touched) = (0, Vec::new());
-        for _ in 0..200 {
+        for round in 0..200 {
             order.shuffle(&mut rng);
             let t = Tour::arcs_only(&c, &order, 1e-9);
+            let slack = if round % 2 == 0 { 0.0 } else { 4.0 };
             for a in 0..n as u32 {
-                if let Some((g, mv)) = eval_reorder(&t, a, &nb, 6) {
+                if let Some((g, mv)) = eval_reorder(&t, a, &nb, 6, slack) {
                     let Move::Reorder { i, j, k, l } = mv else { panic!("{mv:?}") };
                     assert!(i < j && j < k && k < l && l < t.w.len() - 1, "{mv:?}");
                     let mut u = t.clone();
@@ -1301,9 +1317,10 @@ mod tests {
     /// every cut quadruple, keeping those that (1) have a gaining short swap through the node
     /// (or a swap across the run of cheaper arcs next to the node's arc)
     /// whose long partner's arc out of the inside cut is listed and keeps the partial gain
-    /// positive, or (2) have a gaining long swap through the node whose arc out of it is listed
-    /// and gains, with a short partner, finds the same best gain from every node of every walk,
-    /// on lists in cost order and in list order, with and without gain pruning.
+    /// positive, or (2) have a long swap through the node that loses less than the slack, whose
+    /// arc out of it is listed and costs less than the arc it replaces plus the slack, with a
+    /// short partner, finds the same best gain from every node of every walk, on lists in cost
+    /// order and in list order, with and without gain pruning, with and without slack.
     #[test]
     fn reorder_rule_reads_what_it_promises() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(33);
@@ -1316,9 +1333,10 @@ mod tests {
         let mut found = 0;
         let unpruned = |nb: Neighbours| Neighbours { prune: false, ..nb };
         for nb in [pruned_lists(&c), pruned_lists(&c).by_cost(), unpruned(pruned_lists(&c))] {
-            for _ in 0..60 {
+            for round in 0..60 {
                 order.shuffle(&mut rng);
                 let t = Tour::arcs_only(&c, &order, 1e-9);
+                let slack = [0.0, 1.5, 3.0][round % 3];
                 let last = t.w.len() - 2;
                 let (w, arc) = (&t.w, &t.pre.arc);
                 let hs = |x: usize, y: usize| arc[x] + arc[y] - cost(w[x], w[y + 1]) - cost(w[y], w[x + 1]);
@@ -1350,7 +1368,8 @@ mod tests {
                                         } else {
                                             None
                                         };
-                                        rule |= q - p <= span && hs(x, y) > 0.0 && out_of_a.is_some_and(|e| listed(a, e, arc[pa]));
+                                        rule |=
+                                            q - p <= span && hs(x, y) > -slack && out_of_a.is_some_and(|e| listed(a, e, arc[pa] + slack));
                                     }
                                     if rule && g > 1e-9 && want.is_none_or(|b| -g < b) {
                                         want = Some(-g);
@@ -1359,7 +1378,7 @@ mod tests {
                             }
                         }
                     }
-                    let got = eval_reorder(&t, a, &nb, span).map(|b| b.0);
+                    let got = eval_reorder(&t, a, &nb, span, slack).map(|b| b.0);
                     assert_eq!(got, want, "node {a}");
                     found += got.is_some() as u32;
                 }
@@ -1513,7 +1532,13 @@ mod tests {
             let mut t = Tour::new(&c, &order, 1e-9);
             // Don't-look bits can leave a move that a later move made improving at a node not
             // re-examined, so search again from every node until a pass finds nothing.
-            while local_search(&mut t, &nb, MoveSet { two_opt: false, or_opt: false, swap: true, reorder: false }, &Stop::new()) > 0 {}
+            while local_search(
+                &mut t,
+                &nb,
+                MoveSet { two_opt: false, or_opt: false, swap: true, reorder: false, reorder_slack: 0.0 },
+                &Stop::new(),
+            ) > 0
+            {}
             let last = t.w.len() - 2;
             for i in 0..last {
                 for j in i + 1..last {
