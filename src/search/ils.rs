@@ -46,8 +46,8 @@ pub const STALL_PER_NODE: u64 = 20;
 /// at 1 s on one thread (1954); ftv70 is no plateau instance.
 pub const PLATEAU_STALL_PER_NODE: u64 = 120;
 /// Kicks between two refreshes of the reversal's slack ([`MoveSet::reorder_slack`]): the
-/// largest short swap gain in the walk, one pass over it (about as long as a kick) that changes
-/// slowly as the walk drifts.
+/// largest short swap gain in the walk, found by one pass over it (n x `REORDER_SPAN` head
+/// swaps), changes slowly as the walk drifts.
 pub const SLACK_EVERY: u64 = 256;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
