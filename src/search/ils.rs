@@ -76,9 +76,8 @@ pub fn iterate<C: ArcCost>(
     run: u64,
     escape: Escape,
     stall_per_node: u64,
-    moves: MoveSet,
+    mut moves: MoveSet,
 ) -> (u64, bool) {
-    let mut moves = moves;
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
