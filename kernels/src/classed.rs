@@ -24,7 +24,11 @@ pub const MAX_VALUES: usize = 256;
 #[derive(Clone, Debug)]
 pub struct Classed {
     idx: Vec<u8>,
-    values: Vec<f64>,
+    /// The distinct values, padded to `MAX_VALUES`: indexed by a byte, a lookup needs no bounds
+    /// check: ILS on 6D N=3 time makes the same kicks in 5% fewer instructions (cachegrind,
+    /// 20,000 kicks) and 3.6% less time (6 runs of 60,000 kicks, one thread, interleaved).
+    table: Box<[f64; MAX_VALUES]>,
+    count: usize,
     n: usize,
 }
 
@@ -69,11 +73,13 @@ impl Classed {
                 idx.push(k);
             }
         }
-        Some(Classed { idx, values, n })
+        let mut table = Box::new([0.0; MAX_VALUES]);
+        table[..values.len()].copy_from_slice(&values);
+        Some(Classed { idx, table, count: values.len(), n })
     }
     /// The distinct values, in order of first appearance.
     pub fn values(&self) -> &[f64] {
-        &self.values
+        &self.table[..self.count]
     }
 }
 
@@ -85,7 +91,7 @@ impl ArcCost for Classed {
     }
     #[inline(always)]
     fn c(&self, i: usize, j: usize) -> f64 {
-        self.values[self.idx[i * self.n + j] as usize]
+        self.table[self.idx[i * self.n + j] as usize]
     }
 }
 
