@@ -370,6 +370,14 @@ pub struct MoveSet {
     /// partner beside its far cut to make up: part (2) of [`eval_reorder`]. 0 in the constants;
     /// ILS sets it to the largest short swap gain in its walk ([`crate::search::ils`]).
     pub reorder_slack: f64,
+    /// Evaluate the reversal at a node only where the segment and point exchanges find no
+    /// improving move there. The node is looked at again after the move it gets, so a local
+    /// optimum still admits no reversal; the repair takes the cheaper moves first and skips
+    /// the reversal's search for them (the costliest: 56% of ILS's time on 6D N=3 time). Set
+    /// on plateau instances ([`MoveSet::PLATEAU`]): there kicks are 15% faster and, at 1 s (2
+    /// threads, interleaved seed by seed with the build before), 222 of 256 seeds (1665-1920)
+    /// reach 697.957 against 183, and 212 against 176 (seeds 1409-1664).
+    pub reorder_last: bool,
 }
 
 impl MoveSet {
@@ -378,7 +386,7 @@ impl MoveSet {
         self.two_opt || self.or_opt
     }
     /// Every move.
-    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true, reorder_slack: 0.0 };
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true, reorder_slack: 0.0, reorder_last: false };
     /// ILS's moves on plateau instances: segment and point exchange and the three-block reversal,
     /// no Or-opt or 2-opt. Or-opt's unreversed
     /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
@@ -390,7 +398,10 @@ impl MoveSet {
     /// 698.03. Not everywhere: on 6D N=4 time at 10 s Or-opt's reversed insertions count
     /// (seeds 1-4: 2946.54, 2946.05, 2946.40, 2946.54 without it, against 2946.05, 2946.05,
     /// 2946.10, 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
-    pub const PLATEAU: MoveSet = MoveSet { two_opt: false, or_opt: false, swap: true, reorder: true, reorder_slack: 0.0 };
+    /// The reversal comes last at each node ([`MoveSet::reorder_last`]); on 6D N=4 time (no
+    /// plateau instance: all moves) that was worse at 1 s (seeds 1-4: 2946.68 against 2946.19).
+    pub const PLATEAU: MoveSet =
+        MoveSet { two_opt: false, or_opt: false, swap: true, reorder: true, reorder_slack: 0.0, reorder_last: true };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -720,11 +731,14 @@ pub fn descend<C: ArcCost>(
         if moves.two_opt {
             consider(two_opt::evaluate(t, a, &nb.out[a as usize]));
         }
+        let mut exchanged = false;
         if moves.swap {
-            consider(eval_swap(t, a, nb));
-            consider(eval_exchange(t, a, nb));
+            let (swap, exchange) = (eval_swap(t, a, nb), eval_exchange(t, a, nb));
+            exchanged = swap.is_some() || exchange.is_some();
+            consider(swap);
+            consider(exchange);
         }
-        if moves.reorder {
+        if moves.reorder && !(moves.reorder_last && exchanged) {
             consider(eval_reorder(t, a, nb, REORDER_SPAN, moves.reorder_slack));
         }
         if let Some((g, m)) = best {
@@ -1045,8 +1059,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
-        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false, reorder: false, reorder_slack: 0.0 },
-        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false, reorder: false, reorder_slack: 0.0 },
+        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false, reorder: false, reorder_slack: 0.0, reorder_last: false },
+        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false, reorder: false, reorder_slack: 0.0, reorder_last: false },
         _ if plateau => MoveSet::PLATEAU,
         _ => MoveSet::ALL,
     };
@@ -1519,6 +1533,39 @@ mod tests {
     /// With complete candidate lists, the gain-pruned segment exchange leaves no improving
     /// exchange anywhere: the pruning loses no move (one of its three cases finds each one).
     /// Integer costs 1-9 make ties, where a partial gain of exactly 0 is pruned.
+    /// Taking the reversal last at each node still ends at a local optimum of every move: once
+    /// a pass applies nothing, no node admits an improving exchange or reversal. Without the
+    /// reversal's look after a fruitless exchange search this would fail (the walks below keep
+    /// improving reversals at the exchanges' optima).
+    #[test]
+    fn reversals_taken_last_still_end_at_a_local_optimum() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(37);
+        let n = 30;
+        let (mut reversals, mut kept) = (0, 0);
+        for round in 0..30 {
+            let m = int_matrix(n, 20, &mut rng);
+            let c = Dense { c: &m, n };
+            let nb = pruned_lists(&c).by_cost();
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            order.shuffle(&mut rng);
+            let mut t = Tour::arcs_only(&c, &order, 1e-9);
+            let exchanges = MoveSet { reorder: false, ..MoveSet::PLATEAU };
+            while local_search(&mut t, &nb, exchanges, &Stop::new()) > 0 {}
+            let mut u = t.clone();
+            // Reversals left at the exchanges' optimum: the moves the rule must still find.
+            reversals += (0..n as u32).filter(|&a| eval_reorder(&u, a, &nb, REORDER_SPAN, 0.0).is_some()).count();
+            let moves = MoveSet { reorder_slack: [0.0, 2.0][round % 2], ..MoveSet::PLATEAU };
+            assert!(moves.reorder_last);
+            while local_search(&mut u, &nb, moves, &Stop::new()) > 0 {}
+            for a in 0..n as u32 {
+                assert!(eval_swap(&u, a, &nb).is_none() && eval_exchange(&u, a, &nb).is_none(), "round {round}, node {a}");
+                assert!(eval_reorder(&u, a, &nb, REORDER_SPAN, moves.reorder_slack).is_none(), "round {round}, node {a}");
+            }
+            kept += (u.cost < t.cost - 1e-9) as u32;
+        }
+        assert!(reversals > 8 && kept > 3, "{reversals} reversals left, {kept} walks improved");
+    }
+
     #[test]
     fn pruned_exchanges_miss_no_improving_exchange() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
@@ -1535,7 +1582,7 @@ mod tests {
             while local_search(
                 &mut t,
                 &nb,
-                MoveSet { two_opt: false, or_opt: false, swap: true, reorder: false, reorder_slack: 0.0 },
+                MoveSet { two_opt: false, or_opt: false, swap: true, reorder: false, reorder_slack: 0.0, reorder_last: false },
                 &Stop::new(),
             ) > 0
             {}
