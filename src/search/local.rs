@@ -1530,9 +1530,6 @@ mod tests {
         }
     }
 
-    /// With complete candidate lists, the gain-pruned segment exchange leaves no improving
-    /// exchange anywhere: the pruning loses no move (one of its three cases finds each one).
-    /// Integer costs 1-9 make ties, where a partial gain of exactly 0 is pruned.
     /// Taking the reversal last at each node still ends at a local optimum of every move: once
     /// a pass applies nothing, no node admits an improving exchange or reversal. Without the
     /// reversal's look after a fruitless exchange search this would fail (the walks below keep
@@ -1566,6 +1563,9 @@ mod tests {
         assert!(reversals > 8 && kept > 3, "{reversals} reversals left, {kept} walks improved");
     }
 
+    /// With complete candidate lists, the gain-pruned segment exchange leaves no improving
+    /// exchange anywhere: the pruning loses no move (one of its three cases finds each one).
+    /// Integer costs 1-9 make ties, where a partial gain of exactly 0 is pruned.
     #[test]
     fn pruned_exchanges_miss_no_improving_exchange() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
