@@ -385,8 +385,11 @@ impl MoveSet {
     pub fn reverses(&self) -> bool {
         self.two_opt || self.or_opt
     }
+    /// No move: the base of the others, each naming the moves it turns on.
+    pub const NONE: MoveSet =
+        MoveSet { two_opt: false, or_opt: false, swap: false, reorder: false, reorder_slack: 0.0, reorder_last: false };
     /// Every move.
-    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true, reorder_slack: 0.0, reorder_last: false };
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true, ..MoveSet::NONE };
     /// ILS's moves on plateau instances: segment and point exchange and the three-block reversal,
     /// no Or-opt or 2-opt. Or-opt's unreversed
     /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
@@ -400,8 +403,7 @@ impl MoveSet {
     /// 2946.10, 2946.05), while TSPLIB instances and 6D N=3 energy stay optimal at 1 s either way.
     /// The reversal comes last at each node ([`MoveSet::reorder_last`]); on 6D N=4 time (no
     /// plateau instance: all moves) that was worse at 1 s (seeds 1-4: 2946.68 against 2946.19).
-    pub const PLATEAU: MoveSet =
-        MoveSet { two_opt: false, or_opt: false, swap: true, reorder: true, reorder_slack: 0.0, reorder_last: true };
+    pub const PLATEAU: MoveSet = MoveSet { swap: true, reorder: true, reorder_last: true, ..MoveSet::NONE };
 }
 
 /// Best improving segment exchange `A B C D -> A C B D` (cuts after positions `i < j < k`)
@@ -1059,8 +1061,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
-        Method::TwoOpt => MoveSet { two_opt: true, or_opt: false, swap: false, reorder: false, reorder_slack: 0.0, reorder_last: false },
-        Method::OrOpt => MoveSet { two_opt: false, or_opt: true, swap: false, reorder: false, reorder_slack: 0.0, reorder_last: false },
+        Method::TwoOpt => MoveSet { two_opt: true, ..MoveSet::NONE },
+        Method::OrOpt => MoveSet { or_opt: true, ..MoveSet::NONE },
         _ if plateau => MoveSet::PLATEAU,
         _ => MoveSet::ALL,
     };
@@ -1579,13 +1581,7 @@ mod tests {
             let mut t = Tour::new(&c, &order, 1e-9);
             // Don't-look bits can leave a move that a later move made improving at a node not
             // re-examined, so search again from every node until a pass finds nothing.
-            while local_search(
-                &mut t,
-                &nb,
-                MoveSet { two_opt: false, or_opt: false, swap: true, reorder: false, reorder_slack: 0.0, reorder_last: false },
-                &Stop::new(),
-            ) > 0
-            {}
+            while local_search(&mut t, &nb, MoveSet { swap: true, ..MoveSet::NONE }, &Stop::new()) > 0 {}
             let last = t.w.len() - 2;
             for i in 0..last {
                 for j in i + 1..last {
