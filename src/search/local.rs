@@ -377,6 +377,12 @@ pub struct MoveSet {
     /// on plateau instances ([`MoveSet::PLATEAU`]): there kicks are 15% faster and, at 1 s (2
     /// threads, interleaved seed by seed with the build before), 222 of 256 seeds (1665-1920)
     /// reach 697.957 against 183, and 212 against 176 (seeds 1409-1664).
+    ///
+    /// Within the reversal's search the same rule puts its short head swaps first: the long
+    /// swaps through the node (part (2) of [`eval_reorder`]) are searched only where the short
+    /// swaps through it (part (1)) find no improving reversal. Kicks are about 5% faster, and
+    /// at 1 s (6D N=3 time, 2 threads, interleaved seed by seed with the build before) 756 of
+    /// 896 seeds (2329-2968 and 3225-3480) reach 697.957 against 714.
     pub reorder_last: bool,
 }
 
@@ -609,7 +615,10 @@ pub const REORDER_RUN: usize = 60;
 /// them from the partner's end as soon as it appears: on 6D N=3 time at 1 s (2 threads, run
 /// interleaved seed by seed with the build before) 88 of 128 seeds at or below 697.957 against
 /// 62 (seeds 321-448), mean 697.887 against 697.947, though kicks are 10-30% slower.
-fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usize, slack: f64) -> Option<(f64, Move)> {
+///
+/// With `short_first` (2) is searched only where (1) finds no improving reversal: see
+/// [`MoveSet::reorder_last`].
+fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usize, slack: f64, short_first: bool) -> Option<(f64, Move)> {
     let pa = t.pos[a as usize] as usize;
     let last = t.w.len() - 2;
     if pa > last || span < 2 {
@@ -619,14 +628,14 @@ fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usiz
     let arc = &t.pre.arc;
     let mut best: Option<(f64, Move)> = None;
     // Keeps gain g of the swaps (x, y) and (p, q) (interleaved) if it is the best so far.
-    let mut offer = |g: f64, x: usize, y: usize, p: usize, q: usize| {
+    let offer = |best: &mut Option<(f64, Move)>, g: f64, x: usize, y: usize, p: usize, q: usize| {
         if g > t.eps() && best.is_none_or(|(b, _)| -g < b) {
             let mut c = [x, y, p, q];
             c.sort_unstable();
             let [i, j, k, l] = c;
             debug_assert!(i < j && j < k && k < l && l <= last);
             debug_assert!((g + delta::three_blocks(t.c, &t.w, &t.pre, i, j, k, l)).abs() <= 1e-9 * g.abs().max(1.0));
-            best = Some((-g, Move::Reorder { i, j, k, l }));
+            *best = Some((-g, Move::Reorder { i, j, k, l }));
         }
     };
     // The cut before `v`: its arc in (the anchor's is the walk's last arc).
@@ -655,10 +664,13 @@ fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usiz
             for (e, ce) in nb.out_below(t.w[r], gs + arc[r]) {
                 let s = before(e);
                 if s > q || s < p {
-                    offer(gs + arc[r] - ce + arc[s] - t.c.c(t.w[s] as usize, t.w[r + 1] as usize), p, q, r, s);
+                    offer(&mut best, gs + arc[r] - ce + arc[s] - t.c.c(t.w[s] as usize, t.w[r + 1] as usize), p, q, r, s);
                 }
             }
         }
+    }
+    if short_first && best.is_some() {
+        return best;
     }
     // (2) Long swaps (x, y) through a, and their short partners: p < x < q < y, x < p < y < q.
     for (e, _) in nb.out_below(a, arc[pa] + slack) {
@@ -673,12 +685,12 @@ fn eval_reorder<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours, span: usiz
         }
         for p in x.saturating_sub(span - 1)..x {
             for q in x + 1..=(p + span).min(y - 1) {
-                offer(gl + hs(p, q), x, y, p, q);
+                offer(&mut best, gl + hs(p, q), x, y, p, q);
             }
         }
         for p in (x + 1).max(y.saturating_sub(span - 1))..y {
             for q in y + 1..=(p + span).min(last) {
-                offer(gl + hs(p, q), x, y, p, q);
+                offer(&mut best, gl + hs(p, q), x, y, p, q);
             }
         }
     }
@@ -741,7 +753,7 @@ pub fn descend<C: ArcCost>(
             consider(exchange);
         }
         if moves.reorder && !(moves.reorder_last && exchanged) {
-            consider(eval_reorder(t, a, nb, REORDER_SPAN, moves.reorder_slack));
+            consider(eval_reorder(t, a, nb, REORDER_SPAN, moves.reorder_slack, moves.reorder_last));
         }
         if let Some((g, m)) = best {
             touched.clear();
@@ -1309,7 +1321,7 @@ mod tests {
             let t = Tour::arcs_only(&c, &order, 1e-9);
             let slack = if round % 2 == 0 { 0.0 } else { 4.0 };
             for a in 0..n as u32 {
-                if let Some((g, mv)) = eval_reorder(&t, a, &nb, 6, slack) {
+                if let Some((g, mv)) = eval_reorder(&t, a, &nb, 6, slack, false) {
                     let Move::Reorder { i, j, k, l } = mv else { panic!("{mv:?}") };
                     assert!(i < j && j < k && k < l && l < t.w.len() - 1, "{mv:?}");
                     let mut u = t.clone();
@@ -1346,7 +1358,7 @@ mod tests {
         let c = Dense { c: &m, n };
         let cost = |x: u32, y: u32| m[x as usize * n + y as usize];
         let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut found = 0;
+        let (mut found, mut second) = (0, 0);
         let unpruned = |nb: Neighbours| Neighbours { prune: false, ..nb };
         for nb in [pruned_lists(&c), pruned_lists(&c).by_cost(), unpruned(pruned_lists(&c))] {
             for round in 0..60 {
@@ -1359,13 +1371,14 @@ mod tests {
                 let listed = |x: u32, y: u32, below: f64| nb.out[x as usize].contains(&y) && (!nb.prune || cost(x, y) < below);
                 for a in 0..n as u32 {
                     let pa = t.pos[a as usize] as usize;
-                    let mut want: Option<f64> = None;
+                    // The best under the whole rule, and under its part (1) alone.
+                    let (mut want, mut want1): (Option<f64>, Option<f64>) = (None, None);
                     for i in 0..=last {
                         for j in i + 1..=last {
                             for k in j + 1..=last {
                                 for l in k + 1..=last {
                                     let g = hs(i, k) + hs(j, l);
-                                    let mut rule = false;
+                                    let (mut rule, mut rule1) = (false, false);
                                     for ((p, q), (x, y)) in [((i, k), (j, l)), ((j, l), (i, k))] {
                                         // (p, q) short and gaining through a; r inside, s outside.
                                         let (r, s) = if x > p && x < q { (x, y) } else { (y, x) };
@@ -1375,7 +1388,7 @@ mod tests {
                                         };
                                         let near = q - p <= span || q - p <= REORDER_RUN && run(p, q);
                                         let short = near && (pa == p || pa == q) && hs(p, q) > 0.0;
-                                        rule |= short && listed(w[r], w[s + 1], hs(p, q) + arc[r]);
+                                        rule1 |= short && listed(w[r], w[s + 1], hs(p, q) + arc[r]);
                                         // (x, y) long through a, its arc out of a gaining.
                                         let out_of_a = if pa == x {
                                             Some(w[y + 1])
@@ -1387,20 +1400,28 @@ mod tests {
                                         rule |=
                                             q - p <= span && hs(x, y) > -slack && out_of_a.is_some_and(|e| listed(a, e, arc[pa] + slack));
                                     }
+                                    rule |= rule1;
                                     if rule && g > 1e-9 && want.is_none_or(|b| -g < b) {
                                         want = Some(-g);
+                                    }
+                                    if rule1 && g > 1e-9 && want1.is_none_or(|b| -g < b) {
+                                        want1 = Some(-g);
                                     }
                                 }
                             }
                         }
                     }
-                    let got = eval_reorder(&t, a, &nb, span, slack).map(|b| b.0);
+                    let got = eval_reorder(&t, a, &nb, span, slack, false).map(|b| b.0);
                     assert_eq!(got, want, "node {a}");
                     found += got.is_some() as u32;
+                    // Short first: part (1)'s best where it has one, else the whole rule's.
+                    let got = eval_reorder(&t, a, &nb, span, slack, true).map(|b| b.0);
+                    assert_eq!(got, want1.or(want), "node {a}, short first");
+                    second += (want1.is_some() && want1 != want) as u32;
                 }
             }
         }
-        assert!(found > 100, "{found} improving reversals");
+        assert!(found > 100 && second > 10, "{found} improving reversals, {second} where part (1)'s best is not the best");
     }
 
     /// Every list carries its arcs' costs, aligned entry for entry, whichever constructor
@@ -1552,13 +1573,13 @@ mod tests {
             while local_search(&mut t, &nb, exchanges, &Stop::new()) > 0 {}
             let mut u = t.clone();
             // Reversals left at the exchanges' optimum: the moves the rule must still find.
-            reversals += (0..n as u32).filter(|&a| eval_reorder(&u, a, &nb, REORDER_SPAN, 0.0).is_some()).count();
+            reversals += (0..n as u32).filter(|&a| eval_reorder(&u, a, &nb, REORDER_SPAN, 0.0, false).is_some()).count();
             let moves = MoveSet { reorder_slack: [0.0, 2.0][round % 2], ..MoveSet::PLATEAU };
             assert!(moves.reorder_last);
             while local_search(&mut u, &nb, moves, &Stop::new()) > 0 {}
             for a in 0..n as u32 {
                 assert!(eval_swap(&u, a, &nb).is_none() && eval_exchange(&u, a, &nb).is_none(), "round {round}, node {a}");
-                assert!(eval_reorder(&u, a, &nb, REORDER_SPAN, moves.reorder_slack).is_none(), "round {round}, node {a}");
+                assert!(eval_reorder(&u, a, &nb, REORDER_SPAN, moves.reorder_slack, false).is_none(), "round {round}, node {a}");
             }
             kept += (u.cost < t.cost - 1e-9) as u32;
         }
