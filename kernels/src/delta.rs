@@ -123,6 +123,23 @@ impl Prefix {
             self.arc[p] = c.c(w[p] as usize, w[p + 1] as usize);
         }
     }
+    /// Arcs-only update after the blocks `w[i+1..=j]`, `w[j+1..=k]` and `w[k+1..=l]` were put
+    /// in reverse order ([`reverse_block_order`]; `i < j < k < l <= len-2`): the arcs inside
+    /// the blocks move with them, the four cut arcs are read from the matrix.
+    pub fn reorder_blocks<C: ArcCost>(&mut self, c: &C, w: &[u32], i: usize, j: usize, k: usize, l: usize) {
+        debug_assert!(self.arcs_only, "block reorder update asked of a prefix with sums");
+        // arc[i+1..l] holds X's inner arcs, the cut at j, Y's, the cut at k, Z's: reversed as a
+        // whole it has the cut slots where Z Y X needs them, and each block's arcs reversed.
+        let run = &mut self.arc[i + 1..l];
+        run.reverse();
+        let (x, z) = (j - i - 1, l - k - 1);
+        run[..z].reverse();
+        run[z + 1..l - i - 2 - x].reverse();
+        run[l - i - 1 - x..].reverse();
+        for p in [i, i + l - k, i + l - j, l] {
+            self.arc[p] = c.c(w[p] as usize, w[p + 1] as usize);
+        }
+    }
     /// Arcs-only update after `w[p]` and `w[q]` were exchanged (`1 <= p < q <= len-2`).
     pub fn exchange_points<C: ArcCost>(&mut self, c: &C, w: &[u32], p: usize, q: usize) {
         debug_assert!(self.arcs_only, "point exchange update asked of a prefix with sums");
@@ -143,6 +160,18 @@ impl Prefix {
         debug_assert!(!self.arcs_only, "reversal asked of an arcs-only prefix");
         (self.bwd[j] - self.bwd[i]) - (self.fwd[j] - self.fwd[i])
     }
+}
+
+/// Puts the three blocks of `s` (the first `a` items, the next `b`, the rest) in reverse
+/// order, each block's own order kept (`X Y Z -> Z Y X`): one reversal of the whole, then one
+/// of each block, so every item moves twice (two block exchanges rotate the stretch twice and
+/// re-index it twice).
+pub fn reverse_block_order<T>(s: &mut [T], a: usize, b: usize) {
+    let z = s.len() - a - b;
+    s.reverse();
+    s[..z].reverse();
+    s[z..z + b].reverse();
+    s[z + b..].reverse();
 }
 
 /// Reversing `w[i..=j]` (`1 <= i < j <= len-2`).
@@ -349,6 +378,20 @@ mod tests {
                     moved.exchange_blocks(&c, &v, i, j, k);
                     full.build(&c, &v);
                     assert_eq!(moved.arc, full.arc, "block exchange {i} {j} {k}");
+                    for l in k + 1..len - 1 {
+                        let mut v = w.clone();
+                        reverse_block_order(&mut v[i + 1..=l], j - i, k - j);
+                        let mut want = w[..=i].to_vec();
+                        want.extend_from_slice(&w[k + 1..=l]);
+                        want.extend_from_slice(&w[j + 1..=k]);
+                        want.extend_from_slice(&w[i + 1..=j]);
+                        want.extend_from_slice(&w[l + 1..]);
+                        assert_eq!(v, want, "block order {i} {j} {k} {l}");
+                        let mut moved = lean.clone();
+                        moved.reorder_blocks(&c, &v, i, j, k, l);
+                        full.build(&c, &v);
+                        assert_eq!(moved.arc, full.arc, "block reorder {i} {j} {k} {l}");
+                    }
                     if i >= 1 {
                         let mut v = w.clone();
                         v.swap(i, k);

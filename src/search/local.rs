@@ -144,6 +144,17 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         self.reposition(i + 1, k);
         self.pre.exchange_blocks(self.c, &self.w, i, j, k);
     }
+    /// Puts the blocks `w[i+1..=j]`, `w[j+1..=k]` and `w[k+1..=l]` in reverse order (`A X Y Z B
+    /// -> A Z Y X B`), refreshing positions and prefix sums, in one pass rather than as two
+    /// block exchanges; the cost is the caller's.
+    pub fn reorder_blocks(&mut self, i: usize, j: usize, k: usize, l: usize) {
+        delta::reverse_block_order(&mut self.w[i + 1..=l], j - i, k - j);
+        if self.pre.has_sums() {
+            return self.reindex(i + 1, l);
+        }
+        self.reposition(i + 1, l);
+        self.pre.reorder_blocks(self.c, &self.w, i, j, k, l);
+    }
     /// Exchanges the points at positions `p < q`, refreshing positions and prefix sums.
     pub fn exchange_points(&mut self, p: usize, q: usize) {
         self.w.swap(p, q);
@@ -180,11 +191,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
             Move::Segment { i, j, k, rev } => or_opt::apply(self, i, j, k, rev),
             Move::Swap { i, j, k } => self.exchange_blocks(i, j, k),
             Move::Exchange { p, q } => self.exchange_points(p, q),
-            Move::Reorder { i, j, k, l } => {
-                // X Y Z -> Y Z X -> Z Y X.
-                self.exchange_blocks(i, j, l);
-                self.exchange_blocks(i, i + k - j, i + l - j);
-            }
+            Move::Reorder { i, j, k, l } => self.reorder_blocks(i, j, k, l),
         }
         self.cost += d;
         debug_assert!(
