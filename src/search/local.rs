@@ -1355,7 +1355,8 @@ mod tests {
     /// positive, or (2) have a long swap through the node that loses less than the slack, whose
     /// arc out of it is listed and costs less than the arc it replaces plus the slack, with a
     /// short partner, finds the same best gain from every node of every walk, on lists in cost
-    /// order and in list order, with and without gain pruning, with and without slack.
+    /// order and in list order, with and without gain pruning, with and without slack; with
+    /// `short_first`, the best of (1) where (1) has one (and some nodes have a better (2)).
     #[test]
     fn reorder_rule_reads_what_it_promises() {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(33);
