@@ -128,14 +128,10 @@ impl Prefix {
     /// the blocks move with them, the four cut arcs are read from the matrix.
     pub fn reorder_blocks<C: ArcCost>(&mut self, c: &C, w: &[u32], i: usize, j: usize, k: usize, l: usize) {
         debug_assert!(self.arcs_only, "block reorder update asked of a prefix with sums");
-        // arc[i+1..l] holds X's inner arcs, the cut at j, Y's, the cut at k, Z's: reversed as a
-        // whole it has the cut slots where Z Y X needs them, and each block's arcs reversed.
-        let run = &mut self.arc[i + 1..l];
-        run.reverse();
-        let (x, z) = (j - i - 1, l - k - 1);
-        run[..z].reverse();
-        run[z + 1..l - i - 2 - x].reverse();
-        run[l - i - 1 - x..].reverse();
+        // arc[i..l] is each block's arc in (a cut) followed by its inner arcs: put in reverse
+        // block order like the walk, the inner arcs land where Z Y X has them, and the slots
+        // of the cuts are the new cuts, read below with the last one.
+        reverse_block_order(&mut self.arc[i..l], j - i, k - j);
         for p in [i, i + l - k, i + l - j, l] {
             self.arc[p] = c.c(w[p] as usize, w[p + 1] as usize);
         }
