@@ -175,3 +175,67 @@ fn threads_option_works_for_every_search_command() {
     assert_eq!(one["cost"], two["cost"]);
     assert_eq!(one["path"], two["path"]);
 }
+
+/// `compare` scores every method against sampling with the paper's statistics, each computed
+/// from the row's own mean, min and max, in the order asked and with `sample` added first.
+#[test]
+fn compare_scores_methods_against_sampling() {
+    let dir = tempfile::tempdir().unwrap();
+    let md = dir.path().join("table.md");
+    let v = json(&["compare", "--dim", "4", "--n", "3", "--budget", "0.3", "--methods", "nn,ils", "--out", md.to_str().unwrap(), "--json"]);
+    assert_eq!(v["budget"], serde_json::json!({ "seconds": 0.3 }));
+    let rows = v["rows"].as_array().expect("rows");
+    let names: Vec<&str> = rows.iter().map(|r| r["method"].as_str().unwrap()).collect();
+    assert_eq!(names, ["sample", "nn", "ils"]);
+    let g = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k}: {r}"));
+    let s = &rows[0];
+    assert!(s["z"].is_null() && g(s, "sd") > 0.0 && s["count"].as_u64().unwrap() > 1000);
+    for r in &rows[1..] {
+        let z = g(r, "z");
+        assert!((z - (g(r, "mean") - g(s, "mean")) / g(s, "sd")).abs() < 1e-9, "{r}");
+        assert!((g(r, "z_min") - (g(r, "min") - g(s, "min")) / g(s, "sd")).abs() < 1e-9, "{r}");
+        assert!((g(r, "z_max") - (g(r, "max") - g(s, "min")) / g(s, "sd")).abs() < 1e-9, "{r}");
+        assert!(g(r, "min") <= g(r, "mean") && g(r, "mean") <= g(r, "max"));
+        assert!(0.0 <= g(r, "p_c") && g(r, "p_c") <= g(r, "p_ln") && g(r, "p_ln") <= 1.0, "{r}");
+    }
+    let (nn, ils) = (&rows[1], &rows[2]);
+    assert!(g(ils, "min") <= g(nn, "min") && g(nn, "min") < g(s, "min"));
+    assert!(g(ils, "z") < g(nn, "z") && g(nn, "z") < -3.0);
+    assert!(g(ils, "p_c") <= g(nn, "p_c"));
+    let table = std::fs::read_to_string(&md).unwrap();
+    assert!(table.contains("| method | count | mean | min |"), "{table}");
+    for m in names {
+        assert!(table.lines().any(|l| l.starts_with(&format!("| {m} |"))), "{m}: {table}");
+    }
+}
+
+/// Under an evaluation budget the table is the same on any number of threads (the seconds
+/// aside), and sampling draws the budget's worth of paths.
+#[test]
+fn compare_by_evaluations_does_not_depend_on_threads() {
+    let run = |threads: &str| {
+        let mut v = json(&[
+            "compare",
+            "--dim",
+            "4",
+            "--n",
+            "3",
+            "--evaluations",
+            "810000",
+            "--methods",
+            "nn,2opt,ils",
+            "--threads",
+            threads,
+            "--json",
+        ]);
+        for r in v["rows"].as_array_mut().unwrap() {
+            r.as_object_mut().unwrap().remove("seconds");
+        }
+        v
+    };
+    let (one, two) = (run("1"), run("2"));
+    assert_eq!(one["budget"], serde_json::json!({ "evaluations": 810000 }));
+    assert_eq!(one["rows"][0]["method"], "sample");
+    assert_eq!(one["rows"][0]["count"], 10000);
+    assert_eq!(one, two);
+}

@@ -14,8 +14,12 @@ use crate::path::Objective;
 use crate::search::{self, Method, Options, RunStats};
 use crate::stats::normal;
 
-/// How effort is equalised.
+/// Local-search runs per method under an evaluation budget, whatever the thread count.
+pub const EVALUATION_RUNS: usize = 2;
+
+/// How effort is equalised. In JSON `{"seconds": x}` or `{"evaluations": k}`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Budget {
     /// Seconds of wall-clock time per method.
     Seconds(f64),
@@ -125,9 +129,10 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
                 opt.samples = (e / n.max(1)).max(1);
                 opt.runs = Some(((e / (n * n / 2).max(1)).max(1)) as usize);
                 if matches!(method, Method::Ils | Method::TwoOpt | Method::OrOpt) {
-                    opt.runs = Some(rayon::current_num_threads());
+                    // A fixed number of runs (not one per thread): the same table on any machine.
+                    opt.runs = Some(EVALUATION_RUNS);
                     // A kick plus repair examines roughly 100 arcs per node touched.
-                    opt.iterations = Some((e / (opt.runs.unwrap() as u64 * 2000)).max(1));
+                    opt.iterations = Some((e / (EVALUATION_RUNS as u64 * 2000)).max(1));
                 }
             }
         }
