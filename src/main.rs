@@ -80,7 +80,7 @@ enum Cmd {
         #[command(flatten)]
         inst: InstanceArgs,
         /// Seconds of wall-clock time per method.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         budget: f64,
         /// Arc-cost lookups per method instead of seconds (machine-independent).
         #[arg(long)]

@@ -152,6 +152,10 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--target", "9"], "ils only"),
         (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
+        (&["compare", "--dim", "2", "--n", "3", "--budget", "-1"], "budget"),
+        (&["compare", "--dim", "2", "--n", "3", "--budget", "nan"], "budget"),
+        (&["compare", "--dim", "2", "--n", "3", "--evaluations", "0"], "evaluations"),
+        (&["compare", "--dim", "2", "--n", "3", "--methods", "nn,foo"], "foo"),
     ];
     for (args, want) in cases {
         let (code, _, err) = phasetsp(args);

@@ -105,6 +105,13 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
     if methods.is_empty() {
         return Err(Error::invalid("methods", "name at least one method"));
     }
+    match budget {
+        Budget::Seconds(s) if !(s.is_finite() && s > 0.0) => {
+            return Err(Error::invalid("budget", format!("{s} (must be a positive number of seconds)")));
+        }
+        Budget::Evaluations(0) => return Err(Error::invalid("evaluations", "0 (must be at least 1)")),
+        _ => {}
+    }
     let n = m.n() as u64;
     let mut list: Vec<Method> = methods.to_vec();
     if !list.contains(&Method::Sample) {
@@ -116,9 +123,6 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
         opt.stop = crate::search::Stop::new();
         match budget {
             Budget::Seconds(s) => {
-                if !(s.is_finite() && s > 0.0) {
-                    return Err(Error::invalid("budget", "must be > 0 seconds"));
-                }
                 opt.time_limit = Some(s);
                 opt.runs = None;
                 opt.samples = u64::MAX / 4;
