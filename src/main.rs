@@ -169,7 +169,7 @@ struct SearchArgs {
     #[arg(long, value_enum, default_value_t = NnStarts::Paper)]
     nn_starts: NnStarts,
     /// Relative tie tolerance of nearest neighbour.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, allow_negative_numbers = true)]
     tie_tol: f64,
     /// Histogram bins.
     #[arg(long, default_value_t = 50)]

@@ -333,6 +333,12 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
     if !(opt.tie_tol >= 0.0 && opt.tie_tol.is_finite()) {
         return Err(Error::invalid("tie-tol", "must be finite and >= 0"));
     }
+    if opt.runs == Some(0) {
+        return Err(Error::invalid("runs", "must be >= 1"));
+    }
+    if opt.bins == 0 {
+        return Err(Error::invalid("bins", "must be >= 1"));
+    }
     let opt = &opt;
     match method {
         Method::Brute => brute::solve(m, obj, opt),
