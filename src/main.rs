@@ -41,7 +41,7 @@ enum Cmd {
         #[arg(long)]
         tsplib_out: Option<PathBuf>,
         /// Multiply costs by this and round, for integer-only solvers (TSPLIB output).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         scale: Option<f64>,
         /// Print statistics.
         #[arg(long)]
@@ -336,6 +336,9 @@ fn run(cli: Cli) -> Result<()> {
         Cmd::Bound { inst, objective, time_limit, steps, json } => {
             if !(time_limit.is_finite() && time_limit > 0.0) {
                 bail!("invalid time-limit: {time_limit} (must be a positive number of seconds)");
+            }
+            if steps == 0 {
+                bail!("invalid steps: 0 (the ascent needs at least 1)");
             }
             let i = inst.resolve()?;
             let obj = objective.unwrap_or(i.default_objective);

@@ -152,6 +152,8 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--target", "9"], "ils only"),
         (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
+        (&["bound", "--dim", "2", "--n", "3", "--steps", "0"], "steps"),
+        (&["matrix", "--dim", "2", "--n", "3", "--tsplib-out", "never.atsp", "--scale", "-1"], "scale"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--tie-tol", "-1"], "tie-tol"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--runs", "0"], "runs"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "brute", "--bins", "0"], "bins"),
