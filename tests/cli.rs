@@ -153,6 +153,7 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "0"], "steps"),
+        (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--seed", "-1"], "seed"),
         (&["matrix", "--dim", "2", "--n", "3", "--tsplib-out", "never.atsp", "--scale", "-1"], "scale"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--tie-tol", "-1"], "tie-tol"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--runs", "0"], "runs"),

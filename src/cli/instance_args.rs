@@ -23,7 +23,7 @@ pub struct InstanceArgs {
     #[arg(long, value_enum, default_value_t = GridKind::Rect)]
     pub grid: GridKind,
     /// Seed of random grids (and of every random choice of the searches).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Axis range LO:HI, once for all axes or m times (positions, then velocities). Default -1:1.
     #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
