@@ -166,6 +166,14 @@ fn bounds_never_exceed_the_optimum() {
         assert!(b.lagrangian <= optimum(name) + 1e-6, "{name}: {}", b.lagrangian);
         assert!(b.lagrangian >= b.assignment - 1e-6 || name == "br17" || b.lagrangian > 0.0);
     }
+    // One node: its tour has no arc, so both bounds are 0 (a tour of one node has no
+    // assignment without its self-loop, which was refused), and so is its path.
+    let one = phasetsp::matrix::CostMatrix::from_vec(1, vec![0.0], phasetsp::matrix::MatrixMeta::external("one")).unwrap();
+    for obj in [Objective::Tour, Objective::Path] {
+        let b = phasetsp::bound::bounds(&one, obj).unwrap();
+        assert_eq!((b.assignment, b.lagrangian), (0.0, 0.0), "{obj:?}");
+        assert_eq!(solve(&one, obj, Method::Bnb).cost, 0.0, "{obj:?}");
+    }
 }
 
 #[test]

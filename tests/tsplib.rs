@@ -51,6 +51,12 @@ fn float_matrices_round_trip_exactly() {
     let s = tsplib::read(&f).unwrap();
     assert!(s.matrix.data().iter().all(|v| v.fract() == 0.0));
     assert!((s.matrix.get(0, 1) - (m.get(0, 1) * 1e6).round()).abs() < 0.5);
+    // A scale that makes the integers inexact is refused, and nothing is written (they used
+    // to saturate at i64::MAX).
+    let g = dir.path().join("g.atsp");
+    let e = tsplib::write(&m, "e", Some(1e300), &g).unwrap_err().to_string();
+    assert!(e.contains("scale") && e.contains("2^53"), "{e}");
+    assert!(!g.exists());
 }
 
 const SMALL: &str = "NAME: t\nTYPE: ATSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n9999 1 2\n3 9999 4\n5 6 9999\nEOF\n";

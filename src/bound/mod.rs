@@ -67,6 +67,10 @@ pub fn bounds_with(m: &CostMatrix, obj: Objective, ascent: Ascent) -> crate::Res
     // workspace (costs and arcs): five matrices' worth, refused up front if they cannot fit.
     crate::matrix::build::check_fits(m.n() + usize::from(obj == Objective::Path), 5, None)?;
     let (n, w) = tour_matrix(m, obj);
+    if n == 1 {
+        // A tour of one node has no arc (what `solve` reports too); no assignment exists.
+        return Ok(Bounds { assignment: 0.0, lagrangian: 0.0, lagrangian_steps: 0, seconds: t0.elapsed().as_secs_f64() });
+    }
     let ap = assignment::Assignment::solve(n, &w).ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);
     let (lagrangian, lagrangian_steps) = arborescence::lagrangian_bound(n, &w, &ap, t0, ascent.budget, ascent.max_steps);

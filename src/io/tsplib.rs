@@ -141,9 +141,18 @@ pub fn write(m: &CostMatrix, name: &str, scale: Option<f64>, path: &Path) -> Res
         }
     }
     let n = m.n();
-    let integral = scale.is_some() || m.data().iter().all(|v| v.fract() == 0.0 && v.abs() < 1e15);
+    // Integers written from f64 are exact up to 2^53, the diagonal (ten times the largest
+    // cost) included.
+    const EXACT: f64 = 9_007_199_254_740_992.0;
+    let integral = scale.is_some() || m.data().iter().all(|v| v.fract() == 0.0 && v.abs() * 10.0 < EXACT);
     let max = m.data().iter().fold(0.0f64, |a, &b| a.max(b.abs())) * scale.unwrap_or(1.0);
     let diag = if max < 9_999_999.0 { 9_999_999.0 } else { (max * 10.0).ceil() };
+    if let Some(s) = scale.filter(|_| diag >= EXACT) {
+        return Err(Error::invalid(
+            "scale",
+            format!("{s}: the largest scaled cost is {max:e} (its diagonal {diag:e}), beyond 2^53, where integers are no longer exact"),
+        ));
+    }
     write_atomic(path, |w| {
         writeln!(w, "NAME: {name}")?;
         writeln!(w, "TYPE: ATSP")?;

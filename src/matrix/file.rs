@@ -72,7 +72,8 @@ pub fn load(path: &Path) -> Result<CostMatrix> {
     let n = u64::from_le_bytes(map[16..24].try_into().unwrap()) as usize;
     let want = CostMatrix::bytes_for(n).map(|b| b + HEADER as u128);
     if want != Some(map.len() as u128) {
-        return Err(bad(format!("file is {} bytes, but n = {n} needs {:?}", map.len(), want)));
+        let need = want.map_or("more than any file can hold".to_string(), |b| format!("{b} bytes"));
+        return Err(bad(format!("file is {} bytes, but n = {n} needs {need}", map.len())));
     }
     let model = match map[24] {
         0 => Some(Model::Exact),
@@ -88,4 +89,42 @@ pub fn load(path: &Path) -> Result<CostMatrix> {
     let id: String = map[40..48].iter().take_while(|&&b| b != 0).map(|&b| b as char).collect();
     let meta = MatrixMeta { model, cost, amax, instance_id: id };
     CostMatrix::from_map(n, map, HEADER, meta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A saved matrix loads back bit for bit; every damaged copy is refused with a message
+    /// naming what is wrong (never a panic, never a matrix of garbage).
+    #[test]
+    fn damaged_files_are_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let n = 3;
+        let data: Vec<f64> = (0..n * n).map(|k| if k % (n + 1) == 0 { 0.0 } else { 1.0 + k as f64 / 8.0 }).collect();
+        let m = CostMatrix::from_vec(n, data.clone(), MatrixMeta::external("abcd1234")).unwrap();
+        let good = dir.path().join("m.bin");
+        save(&m, &good).unwrap();
+        let back = load(&good).unwrap();
+        assert_eq!(back.data(), &data[..]);
+        assert_eq!(back.meta.instance_id, "abcd1234");
+        let bytes = std::fs::read(&good).unwrap();
+        let nan_at = HEADER + 8;
+        let cases: Vec<(Vec<u8>, &str)> = vec![
+            (bytes[..bytes.len() - 5].to_vec(), "file is 131 bytes, but n = 3 needs 136 bytes"),
+            ([&bytes[..], &[0u8; 8]].concat(), "file is 144 bytes"),
+            (bytes[..20].to_vec(), "bad magic"),
+            ([b"PHTSPMAX", &bytes[8..]].concat(), "bad magic"),
+            ([&bytes[..8], &2u32.to_le_bytes(), &bytes[12..]].concat(), "unsupported version 2"),
+            ([&bytes[..12], &4u32.to_le_bytes(), &bytes[16..]].concat(), "unsupported element size 4"),
+            ([&bytes[..16], &u64::MAX.to_le_bytes(), &bytes[24..]].concat(), "more than any file can hold"),
+            ([&bytes[..nan_at], &f64::NAN.to_le_bytes(), &bytes[nan_at + 8..]].concat(), "entry (0, 1) is NaN"),
+        ];
+        for (k, (b, want)) in cases.iter().enumerate() {
+            let p = dir.path().join(format!("bad{k}.bin"));
+            std::fs::write(&p, b).unwrap();
+            let e = load(&p).err().unwrap_or_else(|| panic!("case {k} loaded")).to_string();
+            assert!(e.contains(want), "case {k}: {e:?} should mention {want:?}");
+        }
+    }
 }
