@@ -83,6 +83,13 @@ fn malformed_files_are_rejected_with_a_reason() {
         (SMALL.replace("EDGE_WEIGHT_TYPE: EXPLICIT\n", ""), "missing EDGE_WEIGHT_TYPE"),
         (SMALL.replace("EXPLICIT", "EUC_2D"), "\"EUC_2D\" is not supported"),
         (SMALL.replace("EDGE_WEIGHT_FORMAT: FULL_MATRIX\n", ""), "missing EDGE_WEIGHT_FORMAT"),
+        (
+            "NAME: c\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n2 3 4\nEOF\n".to_string(),
+            "line 4: EDGE_WEIGHT_TYPE \"EUC_2D\" is not supported",
+        ),
+        (SMALL.replace("DIMENSION: 3\n", "DIMENSION: 3\nDIMENSION: 3\n"), "line 4: DIMENSION given twice"),
+        // Finite weights whose sums overflow: a path's cost would be infinite.
+        (SMALL.replace("1 2\n", "1e308 1e308\n"), "overflow"),
     ];
     for (text, want) in cases {
         let e = parse(&text).expect_err(want);

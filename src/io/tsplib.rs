@@ -65,9 +65,19 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 if d == 0 || d > MAX_DIMENSION {
                     return Err(err(ln + 1, format!("DIMENSION {d} must be in 1..={MAX_DIMENSION}")));
                 }
-                dim = Some(d);
+                if dim.replace(d).is_some() {
+                    return Err(err(ln + 1, "DIMENSION given twice".into()));
+                }
             }
-            "EDGE_WEIGHT_TYPE" => ewt = Some(value.to_ascii_uppercase()),
+            "EDGE_WEIGHT_TYPE" => {
+                // Refused here, at its line: coordinates (EUC_2D and the like) would otherwise
+                // fail later as an unknown NODE_COORD_SECTION.
+                let t = value.to_ascii_uppercase();
+                if t != "EXPLICIT" {
+                    return Err(err(ln + 1, format!("EDGE_WEIGHT_TYPE {value:?} is not supported (EXPLICIT only)")));
+                }
+                ewt = Some(t);
+            }
             "EDGE_WEIGHT_FORMAT" => ewf = Some(value.to_ascii_uppercase()),
             "EDGE_WEIGHT_SECTION" => {
                 section_line = Some(ln + 1);

@@ -104,12 +104,30 @@ fn check_finite(d: &[f64], n: usize) -> Result<()> {
     if n == 0 {
         return Ok(());
     }
+    // One pass for the largest magnitude off the diagonal (infinite where an entry is not
+    // finite); the offending entry is looked for only when there is one.
+    let max = d
+        .par_chunks(n)
+        .enumerate()
+        .map(|(i, row)| {
+            let off = row.iter().enumerate().filter(|&(j, _)| j != i);
+            off.fold(0.0f64, |a, (_, v)| if v.is_finite() { a.max(v.abs()) } else { f64::INFINITY })
+        })
+        .reduce(|| 0.0, f64::max);
+    if max.is_finite() && (max * n as f64).is_finite() {
+        return Ok(());
+    }
     let bad = d
         .par_chunks(n)
         .enumerate()
         .find_map_first(|(i, row)| row.iter().enumerate().find(|&(j, v)| j != i && !v.is_finite()).map(|(j, v)| (i, j, *v)));
-    match bad {
-        Some((i, j, v)) => Err(Error::invalid("matrix", format!("entry ({i}, {j}) is {v}: costs must be finite"))),
-        None => Ok(()),
-    }
+    Err(Error::invalid(
+        "matrix",
+        match bad {
+            Some((i, j, v)) => format!("entry ({i}, {j}) is {v}: costs must be finite"),
+            // A walk's cost (and every sum the searches take) must stay finite: n arcs of the
+            // largest magnitude at most.
+            None => format!("costs up to {max:e} overflow when {n} of them are summed: scale them down"),
+        },
+    ))
 }
