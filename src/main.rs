@@ -349,7 +349,11 @@ fn run(cli: Cli) -> Result<()> {
             } else {
                 println!("{} (instance {}), {} objective", i.name, i.id, obj.name());
                 println!("  assignment bound {}", b.assignment);
-                println!("  lagrangian bound {} ({} steps)", b.lagrangian, b.lagrangian_steps);
+                if b.lagrangian.is_finite() {
+                    println!("  lagrangian bound {} ({} steps)", b.lagrangian, b.lagrangian_steps);
+                } else {
+                    println!("  lagrangian bound: none (no ascent step fitted the time limit of {time_limit} s)");
+                }
                 println!("  {:.3} s", b.seconds);
             }
         }

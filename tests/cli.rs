@@ -109,6 +109,13 @@ fn bound_steps_cap_the_ascent() {
     assert!(a["lagrangian_steps"].as_u64().unwrap() <= 20);
     assert_eq!(a["lagrangian"], b["lagrangian"]);
     assert!(a["lagrangian"].as_f64().unwrap() <= more["lagrangian"].as_f64().unwrap() + 1e-9);
+    // A time limit that the assignment alone uses up: no ascent step, said in words (the
+    // text printed -inf), null in JSON.
+    let (code, out, err) = phasetsp(&["bound", "--dim", "6", "--n", "3", "--time-limit", "1e-9"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("lagrangian bound: none") && !out.contains("inf"), "{out}");
+    let j = json(&["bound", "--dim", "6", "--n", "3", "--time-limit", "1e-9", "--json"]);
+    assert!(j["lagrangian"].is_null() && j["lagrangian_steps"] == 0, "{j}");
 }
 
 #[test]
