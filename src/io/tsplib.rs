@@ -39,8 +39,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
     let err = |line: usize, msg: String| Error::Parse { path: path.to_path_buf(), line, msg };
     let mut name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let mut dim: Option<usize> = None;
-    let mut ewt: Option<String> = None;
-    let mut ewf: Option<String> = None;
+    let (mut ewt, mut ewf) = (false, false);
     let mut lines = text.lines().enumerate();
     let mut section_line = None;
     for (ln, raw) in lines.by_ref() {
@@ -69,16 +68,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                     return Err(err(ln + 1, "DIMENSION given twice".into()));
                 }
             }
-            "EDGE_WEIGHT_TYPE" => {
-                // Refused here, at its line: coordinates (EUC_2D and the like) would otherwise
-                // fail later as an unknown NODE_COORD_SECTION.
-                let t = value.to_ascii_uppercase();
-                if t != "EXPLICIT" {
-                    return Err(err(ln + 1, format!("EDGE_WEIGHT_TYPE {value:?} is not supported (EXPLICIT only)")));
+            // The one value of each that is read here, refused at its line (coordinates,
+            // EUC_2D and the like, would otherwise fail later at an unknown NODE_COORD_SECTION).
+            "EDGE_WEIGHT_TYPE" | "EDGE_WEIGHT_FORMAT" => {
+                let (want, seen) = if key == "EDGE_WEIGHT_TYPE" { ("EXPLICIT", &mut ewt) } else { ("FULL_MATRIX", &mut ewf) };
+                if !value.eq_ignore_ascii_case(want) {
+                    return Err(err(ln + 1, format!("{key} {value:?} is not supported ({want} only)")));
                 }
-                ewt = Some(t);
+                *seen = true;
             }
-            "EDGE_WEIGHT_FORMAT" => ewf = Some(value.to_ascii_uppercase()),
             "EDGE_WEIGHT_SECTION" => {
                 section_line = Some(ln + 1);
                 break;
@@ -92,14 +90,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
         }
     }
     let n = dim.ok_or_else(|| err(0, "missing DIMENSION".into()))?;
-    // The one value of a header keyword that is read here.
-    let require = |key: &str, got: Option<String>, want: &str| match got.as_deref() {
-        Some(v) if v == want => Ok(()),
-        None => Err(err(0, format!("missing {key} ({want} expected)"))),
-        Some(v) => Err(err(0, format!("{key} {v:?} is not supported ({want} only)"))),
-    };
-    require("EDGE_WEIGHT_TYPE", ewt, "EXPLICIT")?;
-    require("EDGE_WEIGHT_FORMAT", ewf, "FULL_MATRIX")?;
+    for (key, seen, want) in [("EDGE_WEIGHT_TYPE", ewt, "EXPLICIT"), ("EDGE_WEIGHT_FORMAT", ewf, "FULL_MATRIX")] {
+        if !seen {
+            return Err(err(0, format!("missing {key} ({want} expected)")));
+        }
+    }
     let start = section_line.ok_or_else(|| err(0, "missing EDGE_WEIGHT_SECTION".into()))?;
     let want = n * n;
     let mut data = Vec::with_capacity(want);
