@@ -7,7 +7,8 @@ use crate::matrix::CostMatrix;
 use crate::path::Objective;
 
 /// The dense `N x N` cost matrix of the tour problem: the matrix itself (tour) or the matrix
-/// plus a dummy node joined at cost 0 (path); self-loops are `+inf`.
+/// plus a dummy node joined at cost 0 (path); self-loops are `+inf`, except for a tour of one
+/// node, whose only tour has no arc: its self-loop costs 0, so that it has an assignment.
 pub fn tour_matrix(m: &CostMatrix, obj: Objective) -> (usize, Vec<f64>) {
     use rayon::prelude::*;
     let n = m.n();
@@ -19,7 +20,7 @@ pub fn tour_matrix(m: &CostMatrix, obj: Objective) -> (usize, Vec<f64>) {
         if i < n {
             row[..n].copy_from_slice(&m.data()[i * n..(i + 1) * n]);
         }
-        row[i] = f64::INFINITY;
+        row[i] = if big_n == 1 { 0.0 } else { f64::INFINITY };
     });
     (big_n, w)
 }
@@ -67,10 +68,6 @@ pub fn bounds_with(m: &CostMatrix, obj: Objective, ascent: Ascent) -> crate::Res
     // workspace (costs and arcs): five matrices' worth, refused up front if they cannot fit.
     crate::matrix::build::check_fits(m.n() + usize::from(obj == Objective::Path), 5, None)?;
     let (n, w) = tour_matrix(m, obj);
-    if n == 1 {
-        // A tour of one node has no arc (what `solve` reports too); no assignment exists.
-        return Ok(Bounds { assignment: 0.0, lagrangian: 0.0, lagrangian_steps: 0, seconds: t0.elapsed().as_secs_f64() });
-    }
     let ap = assignment::Assignment::solve(n, &w).ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);
     let (lagrangian, lagrangian_steps) = arborescence::lagrangian_bound(n, &w, &ap, t0, ascent.budget, ascent.max_steps);
