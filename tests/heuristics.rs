@@ -6,7 +6,7 @@ mod common;
 use common::{grid, random_matrix};
 use phasetsp::cost::{CostKind, Model};
 use phasetsp::path::{self, Objective};
-use phasetsp::search::local::{Move, Tour};
+use phasetsp::search::tour::{Move, Tour};
 use phasetsp::search::{nearest, run, Method, NnStarts, Options, Start};
 use phasetsp::space::GridKind;
 use phasetsp_kernels::path_cost::{walk_cost, Dense, WithDummy};
@@ -236,7 +236,7 @@ fn improvement_never_worsens_the_given_start() {
 /// Above it nothing is claimed.
 #[test]
 fn ils_stops_at_the_optimum_on_small_instances() {
-    use phasetsp::search::local::ILS_PROVE_MAX;
+    use phasetsp::search::improve::ILS_PROVE_MAX;
     for (n, obj) in [(9, Objective::Path), (ILS_PROVE_MAX, Objective::Path), (ILS_PROVE_MAX + 1, Objective::Tour)] {
         let m = random_matrix(n, 1000, 3);
         let best = run(&m, obj, Method::Dp, &Options::default()).unwrap().cost;

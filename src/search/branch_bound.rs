@@ -11,7 +11,7 @@
 //! proof needs no tree at all.
 //! Open paths are solved as tours through a zero-cost dummy node.
 
-use super::{local, Method, Options, SearchResult};
+use super::{improve, Method, Options, SearchResult};
 use crate::bound::arborescence::lagrangian_bound;
 use crate::bound::assignment::{cycles, Assignment};
 use crate::bound::tour_matrix;
@@ -157,7 +157,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     hopt.progress = false;
     let share = opt.time_limit.map_or(2.0, |t| (0.1 * t).min(2.0));
     hopt.stop = opt.stop.with_deadline(share);
-    let heur = local::solve(m, obj, Method::Ils, &hopt)?;
+    let heur = improve::solve(m, obj, Method::Ils, &hopt)?;
     let (big_n, w) = tour_matrix(m, obj);
     let integral = m.data().iter().all(|v| v.fract() == 0.0);
     let root = Assignment::solve(big_n, &w).ok_or_else(|| Error::Refused("no assignment exists".into()))?;

@@ -3,7 +3,10 @@
 //! * exact: [`brute`] (every path, with the full cost distribution), [`held_karp`] (dynamic
 //!   programming), [`branch_bound`] (assignment-bound branch and bound);
 //! * heuristics: [`nearest`] (multi-start nearest neighbour with tie sets), [`sample`] (random
-//!   permutations), [`two_opt`], [`or_opt`], [`ils`] (iterated local search).
+//!   permutations), [`two_opt`], [`or_opt`], [`ils`] (iterated local search);
+//! * what the improvement methods share: [`tour`] (the search state), [`neighbours`]
+//!   (candidate lists), [`local`] (the moves' evaluations and the descent), [`improve`] (their
+//!   driver: starts, lists and parallel runs); and [`dive`], [`patching`] (starts), [`stop`].
 //!
 //! [`run`] dispatches on [`Method`] and returns a [`SearchResult`] whose JSON form is what the
 //! CLI prints. Every parallel task derives its RNG from `(seed, task index)`, so the same seed
@@ -15,13 +18,19 @@ pub mod brute;
 pub mod dive;
 pub mod held_karp;
 pub mod ils;
+pub mod improve;
 pub mod local;
 pub mod nearest;
+pub mod neighbours;
 pub mod or_opt;
 pub mod patching;
 pub mod sample;
 pub mod stop;
+pub mod tour;
 pub mod two_opt;
+
+#[cfg(test)]
+mod testing;
 
 use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
@@ -357,6 +366,6 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
         }
         Method::Nn => nearest::solve(m, obj, opt),
         Method::Sample => sample::solve(m, obj, opt),
-        Method::TwoOpt | Method::OrOpt | Method::Ils => local::solve(m, obj, method, opt),
+        Method::TwoOpt | Method::OrOpt | Method::Ils => improve::solve(m, obj, method, opt),
     }
 }

@@ -1,7 +1,8 @@
 //! Or-opt: move a segment of 1 to 3 points elsewhere, optionally reversed. Insertion points
 //! come from the in-neighbour list of the segment's new head; deltas are O(1).
 
-use super::local::{Move, Neighbours, Tour};
+use super::neighbours::Neighbours;
+use super::tour::{Move, Tour};
 use phasetsp_kernels::delta;
 use phasetsp_kernels::path_cost::ArcCost;
 

@@ -2,7 +2,7 @@
 //! forward and backward prefix sums, so each evaluation is O(1); candidates come from the
 //! out-neighbour list of the node before the segment.
 
-use super::local::{Move, Tour};
+use super::tour::{Move, Tour};
 use phasetsp_kernels::delta;
 use phasetsp_kernels::path_cost::ArcCost;
 
