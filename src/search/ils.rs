@@ -13,8 +13,9 @@
 //! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
 //! makes runs reproducible exactly.
 
-use super::local::{descend, enqueue, local_search, MoveSet, REORDER_SPAN};
+use super::local::{descend, enqueue, local_search, MoveSet};
 use super::neighbours::Neighbours;
+use super::three_blocks::REORDER_SPAN;
 use super::tour::{Move, Tour};
 use super::{task_rng, Options};
 use phasetsp_kernels::delta::max_short_head_swap_gain;

@@ -4,9 +4,11 @@
 //!   programming), [`branch_bound`] (assignment-bound branch and bound);
 //! * heuristics: [`nearest`] (multi-start nearest neighbour with tie sets), [`sample`] (random
 //!   permutations), [`two_opt`], [`or_opt`], [`ils`] (iterated local search);
+//! * the further moves of the local search: [`segment_exchange`], [`point_exchange`],
+//!   [`three_blocks`] (the three-block reversal);
 //! * what the improvement methods share: [`tour`] (the search state), [`neighbours`]
-//!   (candidate lists), [`local`] (the moves' evaluations and the descent), [`improve`] (their
-//!   driver: starts, lists and parallel runs); and [`dive`], [`patching`] (starts), [`stop`].
+//!   (candidate lists), [`local`] (the move set and the descent), [`improve`] (their driver:
+//!   starts, lists and parallel runs); and [`dive`], [`patching`] (starts), [`stop`].
 //!
 //! [`run`] dispatches on [`Method`] and returns a [`SearchResult`] whose JSON form is what the
 //! CLI prints. Every parallel task derives its RNG from `(seed, task index)`, so the same seed
@@ -24,8 +26,11 @@ pub mod nearest;
 pub mod neighbours;
 pub mod or_opt;
 pub mod patching;
+pub mod point_exchange;
 pub mod sample;
+pub mod segment_exchange;
 pub mod stop;
+pub mod three_blocks;
 pub mod tour;
 pub mod two_opt;
 
