@@ -9,7 +9,7 @@ use phasetsp::experiment::reproduce;
 use phasetsp::io::{points_csv, tsplib};
 use phasetsp::matrix::{file, stats};
 use phasetsp::path::{self, Objective};
-use phasetsp::search::{self, Method, NnStarts, Options, Start, Stop};
+use phasetsp::search::{self, Method, NnStarts, NodeBound, Options, Start, Stop};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -181,6 +181,10 @@ struct SearchArgs {
     /// runs; the JSON then has `target_reached`).
     #[arg(long, allow_negative_numbers = true)]
     target: Option<f64>,
+    /// bnb: what bounds a node: the assignment problem alone, or both it and a few steps of
+    /// the Lagrangian 1-arborescence ascent where it does not prune.
+    #[arg(long, value_enum, default_value_t = NodeBound::Both)]
+    node_bound: NodeBound,
     /// Let brute force run above its safe size.
     #[arg(long)]
     force: bool,
@@ -411,6 +415,7 @@ fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>, i: &Instance) ->
         target: s.target,
         keep_samples: 10_000,
         progress: !s.json && std::io::stderr().is_terminal(),
+        node_bound: s.node_bound,
         stop,
     })
 }

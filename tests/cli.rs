@@ -157,6 +157,8 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--target", "inf"], "target"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--target", "9"], "ils only"),
+        (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--node-bound", "assignment"], "bnb and exact only"),
+        (&["solve", "--dim", "2", "--n", "3", "--method", "bnb", "--node-bound", "lp"], "lp"),
         (&["bound", "--dim", "2", "--n", "3", "--time-limit", "-1"], "time-limit"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "many"], "steps"),
         (&["bound", "--dim", "2", "--n", "3", "--steps", "0"], "steps"),

@@ -6,7 +6,7 @@ use common::{grid, random_matrix};
 use phasetsp::cost::{CostKind, Model};
 use phasetsp::io::tsplib;
 use phasetsp::path::{self, Objective};
-use phasetsp::search::{run, Method, Options};
+use phasetsp::search::{run, Method, NodeBound, Options};
 use phasetsp::space::GridKind;
 use phasetsp_kernels::classed::Classed;
 use phasetsp_kernels::path_cost::{Dense, WithDummy};
@@ -154,6 +154,40 @@ fn dp_and_bnb_reach_the_proven_tsplib_optima() {
         assert!(r.optimal, "{name}");
         assert_eq!(r.cost, optimum(name), "{name}");
         assert_eq!(r.lower_bound, Some(r.cost));
+    }
+}
+
+/// Both node bounds of bnb reach dp's optimum on random instances too big for the root bound
+/// alone to prove (tied and spread costs, paths and tours), and both search trees run.
+#[test]
+fn bnb_node_bounds_agree_with_dp() {
+    let (mut trees, mut cases) = (0, 0);
+    for seed in 0..8u64 {
+        for (range, obj) in [(4, Objective::Path), (1000, Objective::Tour), (1000, Objective::Path)] {
+            let m = random_matrix(13, range, seed);
+            let d = solve(&m, obj, Method::Dp);
+            for node_bound in [NodeBound::Both, NodeBound::Assignment] {
+                let r = run(&m, obj, Method::Bnb, &Options { node_bound, ..Options::default() }).unwrap();
+                assert!(r.optimal, "seed {seed}, {obj:?}, {node_bound:?}");
+                assert!((r.cost - d.cost).abs() < 1e-9, "seed {seed}, {obj:?}, {node_bound:?}: {} vs dp {}", r.cost, d.cost);
+                assert!((path::checked_cost(&m, obj, &r.path).unwrap() - r.cost).abs() < 1e-9);
+                trees += (r.evaluations > 0) as u32;
+                cases += 1;
+            }
+        }
+    }
+    assert!(trees >= cases / 4, "{trees} of {cases} runs needed a tree");
+}
+
+/// With the Lagrangian ascent at its nodes bnb proves ry48p and kro124p, whose assignment
+/// bounds are 13% and 6% below the optimum (the assignment bound alone needs 4-5 s for ry48p
+/// and does not prove kro124p within a minute).
+#[test]
+fn bnb_with_lagrangian_nodes_proves_loose_assignment_instances() {
+    for name in ["ry48p", "kro124p"] {
+        let r = solve(&atsp(name), Objective::Tour, Method::Bnb);
+        assert!(r.optimal, "{name}");
+        assert_eq!((r.cost, r.lower_bound), (optimum(name), Some(optimum(name))), "{name}");
     }
 }
 

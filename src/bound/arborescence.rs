@@ -307,31 +307,86 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
     if n < 2 {
         return (0.0, 0);
     }
+    let (a, _) = lagrangian_ascent(n, w, ap, t0, budget, max_steps);
+    (a.bound, a.steps)
+}
+
+/// As [`lagrangian_bound`] (for `n >= 2`), with the whole ascent's result and its best
+/// multipliers.
+pub fn lagrangian_ascent(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budget: Duration, max_steps: usize) -> (Ascended, Vec<f64>) {
     // Polyak target: a tour obtained by patching the assignment greedily is an upper bound;
     // a cheap stand-in is nearest neighbour on w.
     let ub = nn_tour(n, w).max(ap.cost(w));
-    let root = 0;
     // Warm start from the assignment duals: with pi = -u the arc i -> j costs c_ij - u_i >= v_j,
     // so L(pi) starts near the assignment bound instead of far below it.
     let (u, _) = ap.duals();
     let mut pi: Vec<f64> = u.iter().map(|x| -x).collect();
-    // The costs by columns (`ct[j * n + i]` = cost of i -> j), as the arborescence reads them.
-    let wt: Vec<f64> = (0..n * n).map(|k| w[(k % n) * n + k / n]).collect();
-
-    let mut best = f64::NEG_INFINITY;
+    let wt = transposed(n, w);
     // Small first steps: large ones drive pi where the arborescences need many contractions.
-    let mut lambda: f64 = 0.5;
+    let schedule = Schedule { lambda: 0.5, stale: 15, max_steps };
+    let a = ascend(n, &wt, &mut pi, ub, &schedule, f64::INFINITY, Some((t0, budget)), &mut Dense::default());
+    (a, pi)
+}
+
+/// `w` (`n x n`, by rows) by columns: `[j * n + i]` is the cost of `i -> j`, as the
+/// arborescence reads it.
+pub fn transposed(n: usize, w: &[f64]) -> Vec<f64> {
+    (0..n * n).map(|k| w[(k % n) * n + k / n]).collect()
+}
+
+/// How a subgradient ascent moves: first step factor `lambda` (halved after `stale` steps
+/// without a better bound, the ascent ending below 1e-6), at most `max_steps` steps.
+#[derive(Clone, Copy, Debug)]
+pub struct Schedule {
+    /// First step factor (Polyak: `lambda (target - L) / |g|^2`).
+    pub lambda: f64,
+    /// Steps without a better bound before `lambda` is halved.
+    pub stale: usize,
+    /// Steps at most.
+    pub max_steps: usize,
+}
+
+/// What an ascent found.
+#[derive(Clone, Debug)]
+pub struct Ascended {
+    /// The best bound (`-inf` if no step ran or no arborescence exists).
+    pub bound: f64,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// Subgradient ascent on the 1-arborescence bound of the costs `wt` (by columns, `+inf` = no
+/// arc), rooted at node 0, from the multipliers `pi`, which it leaves at the best found (a
+/// warm start for a subproblem: branch and bound passes them down its tree). Polyak steps
+/// towards `target`; it stops once the bound reaches `enough` (what the caller needs, say to
+/// prune), when the 1-arborescence is a tour, when no arborescence exists, at the schedule's
+/// end, or at the deadline `(t0, budget)`.
+#[allow(clippy::too_many_arguments)]
+pub fn ascend(
+    n: usize,
+    wt: &[f64],
+    pi: &mut [f64],
+    target: f64,
+    schedule: &Schedule,
+    enough: f64,
+    deadline: Option<(Instant, Duration)>,
+    ws: &mut Dense,
+) -> Ascended {
+    let root = 0;
+    let mut best = f64::NEG_INFINITY;
+    let mut best_pi = pi.to_vec();
+    let mut lambda = schedule.lambda;
     let mut stale = 0;
-    let mut ws = Dense::default();
     let mut steps = 0;
-    for _ in 0..max_steps {
-        if t0.elapsed() > budget {
+    let mut deg = vec![0i64; n];
+    for _ in 0..schedule.max_steps {
+        if deadline.is_some_and(|(t0, budget)| t0.elapsed() > budget) {
             break;
         }
         steps += 1;
         let c = ws.costs(n);
         for (col, wcol) in c.chunks_exact_mut(n).zip(wt.chunks_exact(n)) {
-            for ((x, &wx), &p) in col.iter_mut().zip(wcol).zip(&pi) {
+            for ((x, &wx), &p) in col.iter_mut().zip(wcol).zip(pi.iter()) {
                 *x = wx + p;
             }
         }
@@ -348,37 +403,41 @@ pub fn lagrangian_bound(n: usize, w: &[f64], ap: &Assignment, t0: Instant, budge
         };
         let arb: f64 = (0..n).filter(|&v| v != root).map(|v| wt[v * n + parent[v]] + pi[parent[v]]).sum();
         let value = arb + into - pi.iter().sum::<f64>();
-        if best == f64::NEG_INFINITY || value > best + 1e-12 * best.abs() {
-            best = value;
-            stale = 0;
-        } else {
-            stale += 1;
-            if stale >= 15 {
-                lambda /= 2.0;
-                stale = 0;
-            }
-        }
-        let mut deg = vec![0i64; n];
+        deg.fill(0);
         for v in 0..n {
             if v != root {
                 deg[parent[v]] += 1;
             }
         }
         deg[from] += 1;
-        let g: Vec<f64> = deg.iter().map(|&d| (d - 1) as f64).collect();
-        let norm: f64 = g.iter().map(|x| x * x).sum();
+        let norm: f64 = deg.iter().map(|&d| ((d - 1) * (d - 1)) as f64).sum();
+        if best == f64::NEG_INFINITY || value > best + 1e-12 * best.abs() {
+            best = value;
+            best_pi.copy_from_slice(pi);
+            stale = 0;
+            if best >= enough {
+                break;
+            }
+        } else {
+            stale += 1;
+            if stale >= schedule.stale {
+                lambda /= 2.0;
+                stale = 0;
+            }
+        }
         if norm == 0.0 {
             break; // The 1-arborescence is a tour: the bound is optimal.
         }
-        let step = lambda * (ub - value).max(1e-9 * ub.abs()) / norm;
-        for i in 0..n {
-            pi[i] += step * g[i];
+        let step = lambda * (target - value).max(1e-9 * target.abs()) / norm;
+        for (p, &d) in pi.iter_mut().zip(&deg) {
+            *p += step * (d - 1) as f64;
         }
         if lambda < 1e-6 {
             break;
         }
     }
-    (best, steps)
+    pi.copy_from_slice(&best_pi);
+    Ascended { bound: best, steps }
 }
 
 fn nn_tour(n: usize, w: &[f64]) -> f64 {
@@ -502,5 +561,61 @@ mod tests {
                 assert!((sum - v).abs() < 1e-9);
             }
         }
+    }
+
+    /// The cheapest tour over the finite arcs of `c` (node 0 first, every order of the rest).
+    fn brute_tour(n: usize, c: &[f64]) -> f64 {
+        fn go(at: usize, left: &mut Vec<usize>, c: &[f64], n: usize, acc: f64, best: &mut f64) {
+            if left.is_empty() {
+                *best = best.min(acc + c[at * n]);
+                return;
+            }
+            for k in 0..left.len() {
+                let v = left.swap_remove(k);
+                go(v, left, c, n, acc + c[at * n + v], best);
+                left.push(v);
+                let last = left.len() - 1;
+                left.swap(k, last);
+            }
+        }
+        let mut best = f64::INFINITY;
+        go(0, &mut (1..n).collect(), c, n, 0.0, &mut best);
+        best
+    }
+
+    /// From any multipliers, on matrices with forbidden arcs, the ascent's bound never exceeds
+    /// the cheapest tour, and it stops at once when its first bound is already `enough`,
+    /// leaving the multipliers where they were.
+    #[test]
+    fn ascent_bounds_the_cheapest_tour_from_any_start() {
+        let mut s = 777u64;
+        let mut next = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s >> 33
+        };
+        let mut rose = 0;
+        for n in 3..=7 {
+            for _ in 0..30 {
+                let c: Vec<f64> =
+                    (0..n * n).map(|k| if k % (n + 1) == 0 || next() % 5 == 0 { f64::INFINITY } else { (next() % 30) as f64 }).collect();
+                let opt = brute_tour(n, &c);
+                let wt = transposed(n, &c);
+                let start: Vec<f64> = (0..n).map(|_| (next() % 11) as f64 - 5.0).collect();
+                let mut pi = start.clone();
+                let schedule = Schedule { lambda: 2.0, stale: 5, max_steps: 30 };
+                let target = if opt.is_finite() { opt + 1.0 } else { 1e3 };
+                let a = ascend(n, &wt, &mut pi, target, &schedule, f64::INFINITY, None, &mut Dense::default());
+                assert!(a.bound <= opt + 1e-9, "n={n}: bound {} above the cheapest tour {opt}", a.bound);
+                let mut again = start.clone();
+                let first =
+                    ascend(n, &wt, &mut again, target, &Schedule { max_steps: 1, ..schedule }, f64::INFINITY, None, &mut Dense::default());
+                rose += (a.bound > first.bound + 1e-9) as u32;
+                let mut still = start.clone();
+                let b = ascend(n, &wt, &mut still, target, &schedule, f64::NEG_INFINITY, None, &mut Dense::default());
+                assert_eq!((b.steps, &still), (1, &start));
+                assert_eq!(b.bound.to_bits(), first.bound.to_bits());
+            }
+        }
+        assert!(rose > 20, "the ascent raised its first bound in {rose} cases");
     }
 }

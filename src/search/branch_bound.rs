@@ -9,10 +9,18 @@
 //! limit it returns the best tour and the smallest bound of the unexplored nodes. Before
 //! branching, the Lagrangian 1-arborescence bound is tried: when it meets the best tour the
 //! proof needs no tree at all.
+//!
+//! With [`NodeBound::Both`] (the default) every node that its assignment bound does not prune
+//! also gets a few steps of the Lagrangian ascent, warm-started from its parent's multipliers
+//! (the root's from its own ascent): on phase-space grids and on TSPLIB instances with a loose
+//! assignment bound that bound is far stronger (2D N=12 time: 34.51 against 41.7065, the optimum
+//! 41.7077). The ascent's steps are held to [`ASCENT_RATIO`] times the assignment re-solves,
+//! so where it seldom prunes the search stays within a constant factor of the assignment
+//! search alone.
 //! Open paths are solved as tours through a zero-cost dummy node.
 
-use super::{improve, Method, Options, SearchResult};
-use crate::bound::arborescence::lagrangian_bound;
+use super::{improve, Method, NodeBound, Options, SearchResult};
+use crate::bound::arborescence::{self, ascend, lagrangian_ascent, Schedule};
 use crate::bound::assignment::{cycles, Assignment};
 use crate::bound::tour_matrix;
 use crate::error::{Error, Result};
@@ -20,12 +28,34 @@ use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
 use std::time::Instant;
 
+/// The Lagrangian ascent at a node: up to 10 steps from its parent's multipliers, long ones
+/// (the Polyak target is the best tour, which is nearly always the optimum). Over ry48p,
+/// ftv70, kro124p and the 2D N=8 and N=10 time grids, 10 steps beat 5, 15 and 30, and a first
+/// factor of 2 beat 0.1, 0.5, 1 and 3 (2 threads, `bnb --time-limit 20`, 2026-12-17).
+pub const NODE_SCHEDULE: Schedule = Schedule { lambda: 2.0, stale: 5, max_steps: 10 };
+
+/// Ascent steps allowed per assignment re-solve (plus `ASCENT_BURST`): a node's ascent runs
+/// only while the steps so far stay within this. An ascent step costs several re-solves, so
+/// on ftv170, where it prunes a third of the nodes it is tried at, the search without the cap
+/// did not finish in 60 s (the assignment bound alone: 23 s); with 3 it still does not, while
+/// on ry48p, kro124p and the 2D grids 3 is as fast as no cap (0.3 and 1 slower there).
+pub const ASCENT_RATIO: f64 = 3.0;
+/// Ascent steps allowed before any re-solve (the first nodes' ascents).
+pub const ASCENT_BURST: f64 = 1000.0;
+
 /// Largest instance accepted (the working matrix is N x N).
 pub const MAX_N: usize = 5000;
 
 struct Bb<'a> {
     n: usize,
     w: Vec<f64>,
+    /// `w` by columns, as the arborescence reads it (kept beside `w` by `set` and `rollback`).
+    wt: Vec<f64>,
+    /// The arborescence's workspace.
+    ws: arborescence::Dense,
+    /// Ascent steps and assignment re-solves so far (the ascents' budget).
+    steps: u64,
+    resolves: u64,
     undo: Vec<(usize, f64)>,
     fixed: Vec<bool>,
     best: f64,
@@ -46,9 +76,19 @@ impl Bb<'_> {
         }
     }
 
+    /// A bound at which `prunes` holds (where a node's ascent may stop).
+    fn enough(&self) -> f64 {
+        if self.integral {
+            self.best - 1.0 + 1e-6
+        } else {
+            self.best - 1e-9 * self.best.abs().max(1.0)
+        }
+    }
+
     fn set(&mut self, idx: usize, v: f64) {
         self.undo.push((idx, self.w[idx]));
         self.w[idx] = v;
+        self.wt[(idx % self.n) * self.n + idx / self.n] = v;
     }
 
     /// Fixes `a -> b`: every other arc out of `a` or into `b` is forbidden.
@@ -69,12 +109,14 @@ impl Bb<'_> {
         while self.undo.len() > mark {
             let (i, v) = self.undo.pop().unwrap();
             self.w[i] = v;
+            self.wt[(i % self.n) * self.n + i / self.n] = v;
         }
     }
 
-    /// Explores the subtree of `ap` (bound `lb`); returns the smallest bound left unexplored
-    /// (infinity when the subtree is closed).
-    fn explore(&mut self, ap: Assignment, lb: f64) -> f64 {
+    /// Explores the subtree of `ap` (bound `lb`; Lagrangian multipliers `pi` to start its
+    /// ascent from, if any); returns the smallest bound left unexplored (infinity when the
+    /// subtree is closed).
+    fn explore(&mut self, ap: Assignment, lb: f64, mut pi: Option<Vec<f64>>) -> f64 {
         self.nodes += 1;
         if self.prunes(lb) {
             return f64::INFINITY;
@@ -90,6 +132,16 @@ impl Bb<'_> {
             self.best_succ = Some(succ);
             return f64::INFINITY;
         }
+        // The Lagrangian bound, within the ascents' budget.
+        let mut lb = lb;
+        if let Some(pi) = pi.as_mut().filter(|_| self.steps as f64 <= ASCENT_RATIO * self.resolves as f64 + ASCENT_BURST) {
+            let a = ascend(self.n, &self.wt, pi, self.best, &NODE_SCHEDULE, self.enough(), None, &mut self.ws);
+            self.steps += a.steps as u64;
+            if self.prunes(a.bound) {
+                return f64::INFINITY;
+            }
+            lb = lb.max(a.bound);
+        }
         // The subtour with the fewest free (unfixed) arcs.
         let sub = cyc.iter().min_by_key(|c| c.iter().filter(|&&a| !self.fixed[a]).count()).unwrap();
         let free: Vec<usize> = sub.iter().copied().filter(|&a| !self.fixed[a]).collect();
@@ -104,6 +156,7 @@ impl Bb<'_> {
             let b = succ[a];
             self.set(a * self.n + b, f64::INFINITY);
             let mut child = ap.clone();
+            self.resolves += 1;
             if child.forbid(a, b, &self.w) {
                 let l = child.cost(&self.w);
                 if !self.prunes(l) {
@@ -119,6 +172,8 @@ impl Bb<'_> {
         children.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let mut pending = f64::INFINITY;
         for (l, r, child) in children {
+            // A child's bound is at least its parent's.
+            let l = l.max(lb);
             if self.stopped {
                 pending = pending.min(l);
                 continue;
@@ -129,7 +184,7 @@ impl Bb<'_> {
             }
             let a = free[r];
             self.set(a * self.n + succ[a], f64::INFINITY);
-            let left = self.explore(child, l);
+            let left = self.explore(child, l, pi.clone());
             pending = pending.min(left);
             self.rollback(m);
             for &f in &free[..r] {
@@ -164,9 +219,14 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let root_lb = root.cost(&w);
     // The Lagrangian bound often closes the gap on its own (it is within 0.01% on ftv33).
     let budget = std::time::Duration::from_secs_f64(opt.time_limit.map_or(5.0, |t| (0.2 * t).min(5.0)));
-    let (lagr, _) = lagrangian_bound(big_n, &w, &root, Instant::now(), budget, crate::bound::arborescence::MAX_ITER);
+    let (ascent, pi) = lagrangian_ascent(big_n, &w, &root, Instant::now(), budget, arborescence::MAX_ITER);
+    let lagr = ascent.bound;
     let mut bb = Bb {
         n: big_n,
+        wt: arborescence::transposed(big_n, &w),
+        ws: arborescence::Dense::default(),
+        steps: 0,
+        resolves: 0,
         w,
         undo: Vec::new(),
         fixed: vec![false; big_n],
@@ -178,7 +238,8 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         stopped: false,
     };
     let proven_by_bound = bb.prunes(lagr);
-    let left = if proven_by_bound { f64::INFINITY } else { bb.explore(root, root_lb) };
+    let pi = (opt.node_bound == NodeBound::Both).then_some(pi);
+    let left = if proven_by_bound { f64::INFINITY } else { bb.explore(root, root_lb.max(lagr), pi) };
     let order = match &bb.best_succ {
         Some(succ) => path::from_successors(succ, n, obj),
         None => heur.path.clone(),

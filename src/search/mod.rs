@@ -122,6 +122,17 @@ pub enum NnStarts {
     Random,
 }
 
+/// What bounds branch and bound's nodes (`bnb`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NodeBound {
+    /// The assignment problem alone, re-solved after each forbidden arc.
+    Assignment,
+    /// The assignment problem, then (where it does not prune) a few steps of the Lagrangian
+    /// 1-arborescence ascent from the parent's multipliers.
+    Both,
+}
+
 /// Search options; every field has a documented default.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -153,6 +164,8 @@ pub struct Options {
     pub keep_samples: usize,
     /// Show progress bars (set by the CLI on a terminal without --json).
     pub progress: bool,
+    /// What bounds bnb's nodes (default both).
+    pub node_bound: NodeBound,
     /// Interruption and deadline.
     pub stop: Stop,
 }
@@ -174,6 +187,7 @@ impl Default for Options {
             target: None,
             keep_samples: 0,
             progress: false,
+            node_bound: NodeBound::Both,
             stop: Stop::default(),
         }
     }
@@ -343,6 +357,9 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
         if method != Method::Ils {
             return Err(Error::invalid("target", format!("applies to ils only, not {}", method.name())));
         }
+    }
+    if opt.node_bound != NodeBound::Both && !matches!(method, Method::Bnb | Method::Exact) {
+        return Err(Error::invalid("node-bound", format!("applies to bnb and exact only, not {}", method.name())));
     }
     if !(opt.tie_tol >= 0.0 && opt.tie_tol.is_finite()) {
         return Err(Error::invalid("tie-tol", "must be finite and >= 0"));
