@@ -14,9 +14,10 @@
 //! also gets a few steps of the Lagrangian ascent, warm-started from its parent's multipliers
 //! (the root's from its own ascent): on phase-space grids and on TSPLIB instances with a loose
 //! assignment bound that bound is far stronger (2D N=12 time: 34.51 against 41.7065, the optimum
-//! 41.7077). The ascent's steps are held to [`ASCENT_RATIO`] times the assignment re-solves,
-//! so where it seldom prunes the search stays within a constant factor of the assignment
-//! search alone.
+//! 41.7077). It runs only where the node's assignment bound is well below the root's
+//! Lagrangian bound ([`ASCENT_GATE`]), and its steps are held to [`ASCENT_RATIO`] times the
+//! assignment re-solves, so the search stays within a constant factor of the assignment search
+//! alone.
 //! Open paths are solved as tours through a zero-cost dummy node.
 
 use super::{improve, Method, NodeBound, Options, SearchResult};
@@ -35,11 +36,19 @@ use std::time::Instant;
 pub const NODE_SCHEDULE: Schedule = Schedule { lambda: 2.0, stale: 5, max_steps: 10 };
 
 /// Ascent steps allowed per assignment re-solve (plus `ASCENT_BURST`): a node's ascent runs
-/// only while the steps so far stay within this. An ascent step costs several re-solves, so
-/// on ftv170, where it prunes a third of the nodes it is tried at, the search without the cap
-/// did not finish in 60 s (the assignment bound alone: 23 s); with 3 it still does not, while
-/// on ry48p, kro124p and the 2D grids 3 is as fast as no cap (0.3 and 1 slower there).
+/// only while the steps so far stay within this, so that the ascents cost at most a constant
+/// factor of the assignment search. On ry48p, kro124p and the 2D grids 3 is as fast as no
+/// cap (0.3 and 1 slower there).
 pub const ASCENT_RATIO: f64 = 3.0;
+
+/// A node's ascent runs only where its assignment bound lies below the root's Lagrangian bound
+/// by at least this many times the root's gap (best tour minus that bound). Where the
+/// assignment bound is nearly as strong the ascent seldom prunes enough to pay for its steps:
+/// on ftv170 (assignment bound 2631, Lagrangian 2713.7, optimum 2755) the search did not finish
+/// in 60 s without this rule, with the ratio cap alone; with 1 it takes 25.7 s, as the
+/// assignment bound alone does (with 0: 33.6 s), while kro124p, ry48p, ftv70 and the 2D grids
+/// keep their times (with 3: kro124p 1.7 s and ry48p 0.67 s, against 1.1 s and 0.46 s).
+pub const ASCENT_GATE: f64 = 1.0;
 /// Ascent steps allowed before any re-solve (the first nodes' ascents).
 pub const ASCENT_BURST: f64 = 1000.0;
 
@@ -56,6 +65,8 @@ struct Bb<'a> {
     /// Ascent steps and assignment re-solves so far (the ascents' budget).
     steps: u64,
     resolves: u64,
+    /// The root's Lagrangian bound (where a node's ascent is worth trying: `ASCENT_GATE`).
+    root_lagr: f64,
     undo: Vec<(usize, f64)>,
     fixed: Vec<bool>,
     best: f64,
@@ -134,7 +145,9 @@ impl Bb<'_> {
         }
         // The Lagrangian bound, within the ascents' budget.
         let mut lb = lb;
-        if let Some(pi) = pi.as_mut().filter(|_| self.steps as f64 <= ASCENT_RATIO * self.resolves as f64 + ASCENT_BURST) {
+        let weak = ap.cost(&self.w) < self.root_lagr - ASCENT_GATE * (self.best - self.root_lagr);
+        let afford = self.steps as f64 <= ASCENT_RATIO * self.resolves as f64 + ASCENT_BURST;
+        if let Some(pi) = pi.as_mut().filter(|_| weak && afford) {
             let a = ascend(self.n, &self.wt, pi, self.best, &NODE_SCHEDULE, self.enough(), None, &mut self.ws);
             self.steps += a.steps as u64;
             if self.prunes(a.bound) {
@@ -227,6 +240,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         ws: arborescence::Dense::default(),
         steps: 0,
         resolves: 0,
+        root_lagr: lagr,
         w,
         undo: Vec::new(),
         fixed: vec![false; big_n],
