@@ -171,7 +171,9 @@ fn bnb_node_bounds_agree_with_dp() {
                 assert!(r.optimal, "seed {seed}, {obj:?}, {node_bound:?}");
                 assert!((r.cost - d.cost).abs() < 1e-9, "seed {seed}, {obj:?}, {node_bound:?}: {} vs dp {}", r.cost, d.cost);
                 assert!((path::checked_cost(&m, obj, &r.path).unwrap() - r.cost).abs() < 1e-9);
-                trees += (r.evaluations > 0) as u32;
+                let nodes = r.nodes.expect("bnb reports its nodes");
+                assert_eq!(r.evaluations > 0, nodes > 0);
+                trees += (nodes > 0) as u32;
                 cases += 1;
             }
         }

@@ -265,5 +265,6 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     r.lower_bound = Some(if bb.stopped { lower.max(root_lb).max(lagr) } else { cost });
     r.interrupted = bb.stopped;
     r.evaluations = bb.nodes * (big_n as u64) * (big_n as u64);
+    r.nodes = Some(bb.nodes);
     Ok(r)
 }

@@ -291,6 +291,9 @@ pub struct SearchResult {
     /// Whether the best cost is at or below `Options::target` (ILS with a target).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub target_reached: Option<bool>,
+    /// Nodes of the search tree explored (bnb; 0 when the root's bound proves the tour).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nodes: Option<u64>,
 }
 
 impl SearchResult {
@@ -316,6 +319,7 @@ impl SearchResult {
             evaluations: 0,
             interrupted: false,
             target_reached: None,
+            nodes: None,
         }
     }
 }
