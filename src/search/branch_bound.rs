@@ -40,6 +40,8 @@ pub const NODE_SCHEDULE: Schedule = Schedule { lambda: 2.0, stale: 5, max_steps:
 /// factor of the assignment search. On ry48p, kro124p and the 2D grids 3 is as fast as no
 /// cap (0.3 and 1 slower there).
 pub const ASCENT_RATIO: f64 = 3.0;
+/// Ascent steps allowed before any re-solve (the first nodes' ascents).
+pub const ASCENT_BURST: f64 = 1000.0;
 
 /// A node's ascent runs only where its assignment bound lies below the root's Lagrangian bound
 /// by at least this many times the root's gap (best tour minus that bound). Where the
@@ -49,8 +51,6 @@ pub const ASCENT_RATIO: f64 = 3.0;
 /// assignment bound alone does (with 0: 33.6 s), while kro124p, ry48p, ftv70 and the 2D grids
 /// keep their times (with 3: kro124p 1.7 s and ry48p 0.67 s, against 1.1 s and 0.46 s).
 pub const ASCENT_GATE: f64 = 1.0;
-/// Ascent steps allowed before any re-solve (the first nodes' ascents).
-pub const ASCENT_BURST: f64 = 1000.0;
 
 /// Largest instance accepted (the working matrix is N x N).
 pub const MAX_N: usize = 5000;
@@ -78,22 +78,20 @@ struct Bb<'a> {
 }
 
 impl Bb<'_> {
-    /// Smallest bound that can still beat `best`.
-    fn prunes(&self, lb: f64) -> bool {
-        if self.integral {
-            (lb - 1e-6).ceil() >= self.best - 0.5
-        } else {
-            lb >= self.best - 1e-9 * self.best.abs().max(1.0)
-        }
-    }
-
-    /// A bound at which `prunes` holds (where a node's ascent may stop).
+    /// The smallest bound that closes a subtree: no tour in it can beat `best` (with integral
+    /// costs a better tour costs at most `best - 1`). The one rule of `prunes` and of where a
+    /// node's ascent may stop.
     fn enough(&self) -> f64 {
         if self.integral {
-            self.best - 1.0 + 1e-6
+            self.best - 1.0 + 2e-6
         } else {
             self.best - 1e-9 * self.best.abs().max(1.0)
         }
+    }
+
+    /// Whether a subtree with bound `lb` can hold no tour better than `best`.
+    fn prunes(&self, lb: f64) -> bool {
+        lb >= self.enough()
     }
 
     fn set(&mut self, idx: usize, v: f64) {
@@ -145,9 +143,9 @@ impl Bb<'_> {
         }
         // The Lagrangian bound, within the ascents' budget.
         let mut lb = lb;
-        let weak = ap.cost(&self.w) < self.root_lagr - ASCENT_GATE * (self.best - self.root_lagr);
         let afford = self.steps as f64 <= ASCENT_RATIO * self.resolves as f64 + ASCENT_BURST;
-        if let Some(pi) = pi.as_mut().filter(|_| weak && afford) {
+        let weak = |bb: &Self| ap.cost(&bb.w) < bb.root_lagr - ASCENT_GATE * (bb.best - bb.root_lagr);
+        if let Some(pi) = pi.as_mut().filter(|_| afford && weak(self)) {
             let a = ascend(self.n, &self.wt, pi, self.best, &NODE_SCHEDULE, self.enough(), None, &mut self.ws);
             self.steps += a.steps as u64;
             if self.prunes(a.bound) {
