@@ -346,7 +346,11 @@ fn run(cli: Cli) -> Result<()> {
             }
             let i = inst.resolve()?;
             let obj = objective.unwrap_or(i.default_objective);
-            let ascent = phasetsp::bound::Ascent { budget: std::time::Duration::from_secs_f64(time_limit), max_steps: steps };
+            let ascent = phasetsp::bound::Ascent {
+                budget: std::time::Duration::from_secs_f64(time_limit),
+                max_steps: steps,
+                max_memory: inst.limit(),
+            };
             let b = phasetsp::bound::bounds_with(&i.matrix, obj, ascent)?;
             if json {
                 print_json(&with_instance(serde_json::to_value(&b)?, &i))?;

@@ -154,6 +154,9 @@ fn bad_input_gets_a_clear_error_and_non_zero_exit() {
         (&["matrix", "--matrix", "Cargo.toml"], "magic"),
         (&["solve", "--dim", "2", "--n", "4", "--method", "brute"], "safe limit"),
         (&["solve", "--dim", "2", "--n", "5", "--method", "dp", "--max-memory", "64"], "Held-Karp table"),
+        // The 400-point matrix fits in 2 MiB; the four working copies of bnb and bound do not.
+        (&["solve", "--dim", "2", "--n", "20", "--method", "bnb", "--max-memory", "2"], "branch and bound (4 copies"),
+        (&["bound", "--dim", "2", "--n", "20", "--max-memory", "2"], "the bound computation (4 copies"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--time-limit", "-1"], "time-limit"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "ils", "--target", "inf"], "target"),
         (&["solve", "--dim", "2", "--n", "3", "--method", "nn", "--target", "9"], "ils only"),

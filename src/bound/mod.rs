@@ -25,6 +25,21 @@ pub fn tour_matrix(m: &CostMatrix, obj: Objective) -> (usize, Vec<f64>) {
     (big_n, w)
 }
 
+/// Dense `N x N` arrays of 8-byte entries that the Lagrangian bound holds at once (in `bound`
+/// and in branch and bound): the tour matrix, its transpose, and the arborescence's workspace
+/// (costs and arcs). The assignment problem works in place.
+pub const WORK_COPIES: u128 = 4;
+
+/// Refuses, before anything is allocated, a bound computation on `m` whose [`WORK_COPIES`]
+/// dense copies of the tour matrix would not fit in `limit` (or in the memory available).
+pub fn check_room(what: &str, m: &CostMatrix, obj: Objective, limit: Option<u128>) -> crate::Result<()> {
+    let big = m.n() + usize::from(obj == Objective::Path);
+    let need = CostMatrix::bytes_for(big)
+        .and_then(|b| b.checked_mul(WORK_COPIES))
+        .ok_or_else(|| crate::Error::invalid("n", format!("{big} nodes: matrix size overflows")))?;
+    crate::error::check_memory(&format!("{what} ({WORK_COPIES} copies of the {big} x {big} tour matrix)"), need, limit)
+}
+
 /// The bounds printed by `phasetsp bound` (JSON keys `assignment`, `lagrangian`,
 /// `lagrangian_steps`, `seconds`).
 #[derive(Clone, Debug, serde::Serialize)]
@@ -48,11 +63,13 @@ pub struct Ascent {
     /// Subgradient steps at most: a cap that binds before the budget makes the bound
     /// independent of the machine's speed.
     pub max_steps: usize,
+    /// Memory cap in bytes (`--max-memory`); `None`: the memory available.
+    pub max_memory: Option<u128>,
 }
 
 impl Default for Ascent {
     fn default() -> Self {
-        Ascent { budget: arborescence::BUDGET, max_steps: arborescence::MAX_ITER }
+        Ascent { budget: arborescence::BUDGET, max_steps: arborescence::MAX_ITER, max_memory: None }
     }
 }
 
@@ -64,9 +81,7 @@ pub fn bounds(m: &CostMatrix, obj: Objective) -> crate::Result<Bounds> {
 /// Computes both bounds.
 pub fn bounds_with(m: &CostMatrix, obj: Objective, ascent: Ascent) -> crate::Result<Bounds> {
     let t0 = std::time::Instant::now();
-    // The tour matrix, the assignment's copy, the ascent's costs and the arborescence's
-    // workspace (costs and arcs): five matrices' worth, refused up front if they cannot fit.
-    crate::matrix::build::check_fits(m.n() + usize::from(obj == Objective::Path), 5, None)?;
+    check_room("the bound computation", m, obj, ascent.max_memory)?;
     let (n, w) = tour_matrix(m, obj);
     let ap = assignment::Assignment::solve(n, &w).ok_or_else(|| crate::Error::Refused("no assignment exists".into()))?;
     let assignment = ap.cost(&w);

@@ -216,6 +216,9 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     if n <= 3 {
         return super::brute::solve(m, obj, opt);
     }
+    // The tour matrix, its transpose and the arborescence's workspace live for the whole
+    // search: refused up front rather than failing halfway.
+    crate::bound::check_room("branch and bound", m, obj, opt.max_memory)?;
     // Upper bound from a short ILS run (bounded by kicks and by a tenth of the time limit).
     let mut hopt = opt.clone();
     hopt.iterations = Some(200 * n as u64);

@@ -287,7 +287,10 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let few = few_values(m, method);
     let k = if few { PLATEAU_K } else { neighbour_k(c.len()) };
     let share = if c.len() > AP_SPARSE_MIN { 0.8 } else { 0.6 };
-    let (ap, nb) = match if c.len() <= AP_MAX { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
+    // Its tour matrix is a copy of the whole matrix: an optimisation, left out where it does
+    // not fit.
+    let ap_fits = crate::error::check_memory("", 8 * (c.len() as u128).pow(2), opt.max_memory).is_ok();
+    let (ap, nb) = match if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
