@@ -174,7 +174,8 @@ struct SearchArgs {
     /// Histogram bins.
     #[arg(long, default_value_t = 50)]
     bins: usize,
-    /// Kicks per ILS run (reproducible stopping rule instead of the clock).
+    /// Kicks per ILS run (reproducible stopping rule instead of the clock; 0: the local search
+    /// from the start alone, no kicks).
     #[arg(long)]
     iterations: Option<u64>,
     /// ils: stop every run as soon as one finds a path at or below this cost (time-to-target

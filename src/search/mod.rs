@@ -152,11 +152,13 @@ pub struct Options {
     pub tie_tol: f64,
     /// Histogram bins (default 50).
     pub bins: usize,
-    /// Memory cap in bytes for dp (default: what the system reports available).
+    /// Memory cap in bytes (default: what the system reports available): dp's table and bnb's
+    /// matrices are refused above it; ILS and sample leave their optional copies out.
     pub max_memory: Option<u128>,
     /// Let brute run above its safe size.
     pub force: bool,
-    /// Kicks per ILS run when no time limit is given (default 20,000 x n / 729 capped).
+    /// Kicks per ILS run (0: the local search from the start alone); with neither it nor a
+    /// time limit a run kicks for [`ils::DEFAULT_SECONDS`].
     pub iterations: Option<u64>,
     /// ILS: every run stops once one has a path at or below this cost (default none).
     pub target: Option<f64>,
