@@ -21,6 +21,8 @@ type Chunk = (Distribution, f64, Vec<u32>, Vec<f64>);
 
 /// Samples per parallel chunk.
 pub const CHUNK: u64 = 8192;
+/// Samples between two looks at the deadline within a chunk (about 1.4 ms on 6D N=3).
+const STOP_EVERY: u64 = 1024;
 /// Arc reads per matrix entry above which sampling reads a byte copy of the costs (building
 /// it reads every entry once).
 const BYTE_COPY_READS: u64 = 8;
@@ -59,7 +61,6 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         None => sample_chunks(&dense, obj, opt, (lo, hi), chunks, &pb),
     };
     pb.finish_and_clear();
-    let stopped = (parts.len() as u64) < chunks;
     let mut dist = Distribution::new(lo, hi, opt.bins);
     let mut best = (f64::INFINITY, Vec::new());
     let mut kept = Vec::new();
@@ -71,6 +72,8 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         kept.extend(k);
     }
     let s = dist.summary();
+    // Chunks cut short by the deadline are kept: their samples are as uniform as the rest.
+    let stopped = s.count < total;
     let mut r = SearchResult::basic("sample", m, obj, best.0, best.1, t0.elapsed().as_secs_f64());
     r.runs = Some(RunStats::from_summary(&s));
     r.evaluations = s.count * n as u64;
@@ -83,8 +86,8 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     Ok(r)
 }
 
-/// Samples chunk after chunk (in parallel batches, so that a deadline is noticed promptly)
-/// with the costs `c`; returns the chunks done, in order (fewer than `chunks` when stopped).
+/// Samples chunk after chunk (in parallel batches) with the costs `c`; returns the chunks
+/// done, in order (fewer than `chunks`, the last ones cut short, when stopped).
 fn sample_chunks<C: ArcCost>(
     c: &C,
     obj: Objective,
@@ -102,7 +105,10 @@ fn sample_chunks<C: ArcCost>(
         Objective::Tour => tour_cost_of(c, perm),
     };
     let mut parts: Vec<Chunk> = Vec::new();
-    while (parts.len() as u64) < chunks && !opt.stop.done() {
+    // The first batch runs whatever the clock says (each of its chunks to at least
+    // `STOP_EVERY` samples), so that even a budget spent before sampling starts (the pilot,
+    // the byte copy) returns a path and a distribution rather than none.
+    while (parts.len() as u64) < chunks && (parts.is_empty() || !opt.stop.done()) {
         let next = parts.len() as u64;
         let end = (next + batch).min(chunks);
         let done: Vec<_> = (next..end)
@@ -115,6 +121,12 @@ fn sample_chunks<C: ArcCost>(
                 let mut kept = Vec::new();
                 let count = CHUNK.min(total - ch * CHUNK);
                 for s in 0..count {
+                    // The deadline is looked at within chunks too: between batches only, a 1 s
+                    // budget on 6D N=3 ran to 1.07-1.09 s (a batch is 8 chunks, 0.1 s), more
+                    // time than the other methods of an equal-time comparison got.
+                    if s % STOP_EVERY == 0 && s > 0 && opt.stop.done() {
+                        break;
+                    }
                     shuffle(&mut perm, || rng.next_u64());
                     let v = cost(&perm);
                     d.push(v);
@@ -140,6 +152,23 @@ mod tests {
     use crate::cost::{CostKind, CostSpec, Model};
     use crate::matrix::build::build;
     use crate::space::{GridKind, Points};
+
+    /// Stopped before it starts (a budget the pilot used up), sampling still returns a path
+    /// and a distribution: its first batch, each chunk cut at the first look at the clock.
+    #[test]
+    fn a_spent_budget_still_samples_one_batch() {
+        let pts = Points::grid(4, 3, GridKind::Rect, 0, None).unwrap();
+        let m = build(&pts, &CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap(), None).unwrap();
+        let stop = crate::search::Stop::new();
+        stop.interrupt();
+        let r = solve(&m, Objective::Path, &Options { samples: 1000 * CHUNK, stop, ..Options::default() }).unwrap();
+        let count = r.distribution.as_ref().unwrap().count;
+        assert!(r.interrupted);
+        assert_eq!(count % STOP_EVERY, 0, "every chunk stops at a look at the clock");
+        assert!(count > 0 && count <= 4 * rayon::current_num_threads() as u64 * STOP_EVERY, "{count}");
+        assert_eq!(crate::path::cost(&m, Objective::Path, &r.path), r.cost);
+        assert_eq!(r.runs.unwrap().count, count);
+    }
 
     /// The byte copy gives every sample the same cost, bit for bit, as the matrix itself: the
     /// same distribution, best path and kept costs, for paths and tours.
