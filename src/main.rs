@@ -418,6 +418,7 @@ fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>, i: &Instance) ->
         force: s.force,
         iterations: s.iterations,
         target: s.target,
+        evaluations: None,
         keep_samples: 10_000,
         progress: !s.json && std::io::stderr().is_terminal(),
         node_bound: s.node_bound,

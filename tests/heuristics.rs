@@ -184,7 +184,7 @@ fn same_result_on_one_and_two_threads(m: &phasetsp::matrix::CostMatrix) {
             (r.cost, r.path, r.run_costs, r.distribution.map(|d| (d.mean, d.histogram.counts)))
         })
     };
-    for method in [Method::Nn, Method::Sample, Method::Ils, Method::OrOpt] {
+    for method in [Method::Nn, Method::Sample, Method::Ils, Method::OrOpt, Method::TwoOpt] {
         assert_eq!(go(1, method), go(2, method), "{method:?}");
     }
 }
@@ -213,6 +213,41 @@ fn heuristics_against_brute_force_on_small_instances() {
                         assert!((r.cost - best).abs() < 1e-9, "ILS missed the optimum on n = 8 ({obj:?}, seed {seed})");
                     }
                 }
+            }
+        }
+    }
+}
+
+/// 2-opt and Or-opt runs after the first start from randomised nearest-neighbour paths (or
+/// random orders): K runs give local optima that differ, the first is the single run's, and
+/// none beats the optimum. Under an evaluation budget runs come in batches of 8 until it is
+/// spent: the same runs on one thread as on two, and more of them for a larger budget.
+#[test]
+fn local_search_multi_start_varies_its_runs() {
+    use phasetsp::search::improve::MULTI_BATCH;
+    for seed in 0..4 {
+        let m = random_matrix(12, 1000, seed);
+        let best = run(&m, Objective::Path, Method::Dp, &Options::default()).unwrap().cost;
+        for method in [Method::TwoOpt, Method::OrOpt] {
+            for start in [Start::Auto, Start::Random] {
+                let base = Options { seed, start: start.clone(), ..Options::default() };
+                let single = run(&m, Objective::Path, method, &base).unwrap();
+                assert_eq!(single.run_costs.len(), 1);
+                let r = run(&m, Objective::Path, method, &Options { runs: Some(6), ..base.clone() }).unwrap();
+                assert_eq!(r.run_costs.len(), 6);
+                assert_eq!(r.run_costs[0].to_bits(), single.cost.to_bits(), "{method:?} {start:?}");
+                assert!(r.run_costs.iter().any(|&c| c != r.run_costs[0]), "{method:?} {start:?}: every run alike");
+                assert!(r.run_costs.iter().all(|&c| c >= best - 1e-9));
+                assert_eq!(r.cost, r.run_costs.iter().copied().fold(f64::INFINITY, f64::min));
+                assert!((path::cost(&m, Objective::Path, &r.path) - r.cost).abs() < 1e-9);
+                let budget = |e: u64, threads: usize| {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                    pool.install(|| run(&m, Objective::Path, method, &Options { evaluations: Some(e), ..base.clone() }).unwrap().run_costs)
+                };
+                let (small, large) = (budget(2_000, 1), budget(20_000, 1));
+                assert_eq!(small, budget(2_000, 2), "{method:?} {start:?}");
+                assert!(small.len() > 1 && (small.len() - 1) % MULTI_BATCH == 0, "{}", small.len());
+                assert!(large.len() > small.len() && large.starts_with(&small));
             }
         }
     }

@@ -14,7 +14,8 @@ use crate::path::Objective;
 use crate::search::{self, Method, Options, RunStats};
 use crate::stats::normal;
 
-/// Local-search runs per method under an evaluation budget, whatever the thread count.
+/// ILS runs under an evaluation budget, whatever the thread count (2-opt and Or-opt run
+/// batches until the budget is spent).
 pub const EVALUATION_RUNS: usize = 2;
 
 /// How effort is equalised. In JSON `{"seconds": x}` or `{"evaluations": k}`.
@@ -132,7 +133,12 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
                 opt.time_limit = None;
                 opt.samples = (e / n.max(1)).max(1);
                 opt.runs = Some(((e / (n * n / 2).max(1)).max(1)) as usize);
-                if matches!(method, Method::Ils | Method::TwoOpt | Method::OrOpt) {
+                if matches!(method, Method::TwoOpt | Method::OrOpt) {
+                    // Multi-start runs in fixed batches until the budget: the same table on any
+                    // machine.
+                    opt.runs = None;
+                    opt.evaluations = Some(e);
+                } else if method == Method::Ils {
                     // A fixed number of runs (not one per thread): the same table on any machine.
                     opt.runs = Some(EVALUATION_RUNS);
                     // A kick plus repair examines roughly 100 arcs per node touched.

@@ -254,6 +254,25 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
     })
 }
 
+/// Runs per batch of multi-start 2-opt and Or-opt ([`multi_start`]).
+pub const MULTI_BATCH: usize = 8;
+/// Separates the multi-start runs' random streams from other methods' under one seed.
+const MULTI_SALT: u64 = 0x3A17;
+
+/// The start of run `r >= 1` of multi-start 2-opt or Or-opt: a uniformly random order for
+/// `--start random`; otherwise a nearest-neighbour path with random ties (the `nn` method's
+/// tie rule and tolerance) from a random point, so that runs differ (from one start every
+/// run would reach the same local optimum).
+fn multi_start(m: &CostMatrix, start: &Start, opt: &Options, r: usize) -> Vec<u32> {
+    use rand::Rng;
+    if matches!(start, Start::Random) {
+        return sample::random_order(m.n(), opt.seed, r as u64);
+    }
+    let mut rng = super::task_rng(opt.seed ^ MULTI_SALT, r as u64);
+    let s = rng.gen_range(0..m.n() as u32);
+    nearest::run_from(m, s, opt.tie_tol, &mut rng, &mut Vec::new())
+}
+
 /// Most free nodes (a path's points, a tour's but one) on which ILS first solves the problem
 /// exactly by dynamic programming (16 points: a few milliseconds) and stops its runs at the
 /// optimum: without it a run on 4 points kicked for the whole second of its default budget,
@@ -307,7 +326,15 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // (as many seeds better as worse); the TSPLIB instances stay optimal at 1 s on 1 and 2
     // threads.
     let nb = if nb.prune { nb.by_cost() } else { nb };
-    let init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
+    let mut init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
+    // 2-opt and Or-opt runs after the first start from randomised starts: from one start every
+    // run would reach the same local optimum.
+    let varied = method != Method::Ils && !matches!(start, Start::Given(_));
+    if varied {
+        for (r, o) in init.iter_mut().enumerate().skip(1) {
+            *o = multi_start(m, &start, opt, r);
+        }
+    }
     // Where the bound is tight, every run starts from the best of a series of randomised
     // branch-and-bound dives instead: their first tours beat patching by far (6D N=3 energy:
     // 2173.70-2174.70 against 2181.47).
@@ -332,6 +359,14 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
             order
         }
     };
+    // 2-opt and Or-opt given a budget and no run count: one run from the start, then runs
+    // from randomised starts ([`multi_start`]) until the deadline or the evaluation budget
+    // (`Some(None)`: the deadline alone).
+    let multi = (varied && opt.runs.is_none()).then_some(opt.evaluations).filter(|e| e.is_some() || opt.stop.deadline().is_some());
+    // What the randomised starts of `k` runs cost in arc reads (a nearest-neighbour path reads
+    // half the matrix, a random order's cost n arcs), beside the moves' evaluations.
+    let per_start = if matches!(start, Start::Random) { n as u64 } else { (n as u64).pow(2) / 2 };
+    let started_at = |k: usize| if varied { k.saturating_sub(1) as u64 * per_start } else { 0 };
     let pb = super::stop::progress(opt.progress && method == Method::Ils, runs as u64, "ils runs");
     // Runs beyond the thread count wait for a free thread. Under a deadline each wave of runs
     // gets an equal share of the time left when it starts; without that, the later waves
@@ -340,78 +375,92 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let waves = runs.div_ceil(threads);
     let started = AtomicUsize::new(0);
     let tour = |w: Vec<u32>| if moves.reverses() { Tour::new(c, &w, eps) } else { Tour::arcs_only(c, &w, eps) };
-    let results: Vec<(f64, Vec<u32>, u64, bool)> = init
-        .into_par_iter()
-        .enumerate()
-        .filter_map(|(r, order)| {
-            // A run that would start after the target was reached has nothing to add: it is
-            // left out rather than counted with its unsearched start.
-            if opt.stop.goal_reached() {
-                return None;
+    let one = |r: usize, order: Vec<u32>| -> Option<(f64, Vec<u32>, u64, bool)> {
+        // A run that would start after the target was reached has nothing to add: it is
+        // left out rather than counted with its unsearched start.
+        if opt.stop.goal_reached() {
+            return None;
+        }
+        let wave = (started.fetch_add(1, Ordering::Relaxed) / threads).min(waves - 1);
+        let opt = &Options { stop: opt.stop.share(1.0 / (waves - wave) as f64), ..opt.clone() };
+        let dive_stop = opt.stop.share(DIVE_SHARE);
+        let order = match &dive {
+            Some(cand) => {
+                let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true };
+                let mut rng = super::task_rng(opt.seed ^ DIVE_SALT, r as u64);
+                cand.dives(&order, &lim, DIVES, &dive_stop, &mut rng).unwrap_or(order)
             }
-            let wave = (started.fetch_add(1, Ordering::Relaxed) / threads).min(waves - 1);
-            let opt = &Options { stop: opt.stop.share(1.0 / (waves - wave) as f64), ..opt.clone() };
-            let dive_stop = opt.stop.share(DIVE_SHARE);
-            let order = match &dive {
-                Some(cand) => {
-                    let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true };
-                    let mut rng = super::task_rng(opt.seed ^ DIVE_SALT, r as u64);
-                    cand.dives(&order, &lim, DIVES, &dive_stop, &mut rng).unwrap_or(order)
-                }
-                None => order,
-            };
-            let mut t = tour(walk(order));
-            let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
-            let mut stopped = false;
-            let mut fallback = None;
-            let mut ils_opt = opt.clone();
-            if probe && r % 2 == 0 {
-                let kicks = PROBE_PER_NODE * n as u64;
-                let first = t.cost;
-                let (e, s) = ils::iterate(
-                    &mut t,
-                    &nb,
-                    &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), ..opt.clone() },
-                    r as u64,
-                    ils::Escape::Kick,
-                    stall_per_node,
-                    moves,
-                );
-                evals += e;
-                stopped = s;
-                ils_opt.iterations = opt.iterations.map(|k| k.saturating_sub(kicks));
-                if t.cost >= first - eps && !stopped && ils_opt.iterations != Some(0) {
-                    let order = sample::random_order(n, opt.seed, (runs + r) as u64);
-                    fallback = Some(std::mem::replace(&mut t, tour(walk(order))));
-                    evals += local_search(&mut t, &nb, moves, &opt.stop);
-                }
+            None => order,
+        };
+        let mut t = tour(walk(order));
+        let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
+        let mut stopped = false;
+        let mut fallback = None;
+        let mut ils_opt = opt.clone();
+        if probe && r.is_multiple_of(2) {
+            let kicks = PROBE_PER_NODE * n as u64;
+            let first = t.cost;
+            let (e, s) = ils::iterate(
+                &mut t,
+                &nb,
+                &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), ..opt.clone() },
+                r as u64,
+                ils::Escape::Kick,
+                stall_per_node,
+                moves,
+            );
+            evals += e;
+            stopped = s;
+            ils_opt.iterations = opt.iterations.map(|k| k.saturating_sub(kicks));
+            if t.cost >= first - eps && !stopped && ils_opt.iterations != Some(0) {
+                let order = sample::random_order(n, opt.seed, (runs + r) as u64);
+                fallback = Some(std::mem::replace(&mut t, tour(walk(order))));
+                evals += local_search(&mut t, &nb, moves, &opt.stop);
             }
-            if method == Method::Ils && !stopped && ils_opt.iterations != Some(0) {
-                // A run from the NN/patching start on a loose-bound instance restarts at random
-                // when it stalls: the start's basin can hold it for good (6D N=3 time).
-                let escape = if probe && r % 2 == 0 { ils::Escape::Restart } else { ils::Escape::Kick };
-                let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape, stall_per_node, moves);
-                evals += e;
-                stopped = s;
-            }
-            if let Some(f) = fallback.filter(|f| f.cost < t.cost) {
-                t = f;
-            }
-            pb.inc(1);
-            let mut order = t.order();
-            if obj == Objective::Path {
-                order.remove(0);
-            }
-            Some((path::cost(m, obj, &order), order, evals, stopped))
-        })
-        .collect();
+        }
+        if method == Method::Ils && !stopped && ils_opt.iterations != Some(0) {
+            // A run from the NN/patching start on a loose-bound instance restarts at random
+            // when it stalls: the start's basin can hold it for good (6D N=3 time).
+            let escape = if probe && r.is_multiple_of(2) { ils::Escape::Restart } else { ils::Escape::Kick };
+            let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape, stall_per_node, moves);
+            evals += e;
+            stopped = s;
+        }
+        if let Some(f) = fallback.filter(|f| f.cost < t.cost) {
+            t = f;
+        }
+        pb.inc(1);
+        let mut order = t.order();
+        if obj == Objective::Path {
+            order.remove(0);
+        }
+        Some((path::cost(m, obj, &order), order, evals, stopped))
+    };
+    let mut results: Vec<(f64, Vec<u32>, u64, bool)> = init.into_par_iter().enumerate().filter_map(|(r, o)| one(r, o)).collect();
+    if let Some(budget) = multi {
+        // More runs, in batches of a fixed size (so that an evaluation budget gives the same
+        // runs on any number of threads), until the budget is spent. A run the deadline cut
+        // short is marked stopped; such runs are left out where complete ones exist.
+        let spent = |res: &[(f64, Vec<u32>, u64, bool)]| res.iter().map(|r| r.2 * n as u64).sum::<u64>() + started_at(res.len());
+        while !opt.stop.done() && budget.is_none_or(|e| spent(&results) < e) {
+            let first = results.len();
+            let more: Vec<_> = (first..first + MULTI_BATCH)
+                .into_par_iter()
+                .filter_map(|r| one(r, multi_start(m, &start, opt, r)).map(|x| (x.0, x.1, x.2, opt.stop.done())))
+                .collect();
+            results.extend(more);
+        }
+        if results.iter().any(|r| !r.3) {
+            results.retain(|r| !r.3);
+        }
+    }
     pb.finish_and_clear();
     let costs: Vec<f64> = results.iter().map(|r| r.0).collect();
     let best = results.iter().min_by(|a, b| a.0.total_cmp(&b.0)).expect("at least one run");
     let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
     res.runs = Some(RunStats::of(&costs));
     res.run_costs = costs;
-    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64);
+    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64) + started_at(results.len());
     res.interrupted = opt.stop.interrupted();
     if let Some(o) = optimum {
         res.optimal = best.0 <= o + eps;

@@ -160,6 +160,9 @@ pub struct Options {
     /// Kicks per ILS run (0: the local search from the start alone); with neither it nor a
     /// time limit a run kicks for [`ils::DEFAULT_SECONDS`].
     pub iterations: Option<u64>,
+    /// 2opt and oropt without `runs`: start runs (in batches of a fixed size) until they have
+    /// spent this many arc evaluations, or the deadline comes (default none).
+    pub evaluations: Option<u64>,
     /// ILS: every run stops once one has a path at or below this cost (default none).
     pub target: Option<f64>,
     /// Keep this many sampled costs for Q-Q plots (default 0).
@@ -187,6 +190,7 @@ impl Default for Options {
             force: false,
             iterations: None,
             target: None,
+            evaluations: None,
             keep_samples: 0,
             progress: false,
             node_bound: NodeBound::Both,
