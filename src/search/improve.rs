@@ -260,12 +260,12 @@ pub const MULTI_BATCH: usize = 8;
 const MULTI_SALT: u64 = 0x3A17;
 
 /// The start of run `r >= 1` of multi-start 2-opt or Or-opt: a uniformly random order for
-/// `--start random`; otherwise a nearest-neighbour path with random ties (the `nn` method's
-/// tie rule and tolerance) from a random point, so that runs differ (from one start every
-/// run would reach the same local optimum).
+/// `--start random` (and odd runs of `--start mixed`); otherwise a nearest-neighbour path with
+/// random ties (the `nn` method's tie rule and tolerance) from a random point, so that runs
+/// differ (from one start every run would reach the same local optimum).
 fn multi_start(m: &CostMatrix, start: &Start, opt: &Options, r: usize) -> Vec<u32> {
     use rand::Rng;
-    if matches!(start, Start::Random) {
+    if matches!(start, Start::Random) || (matches!(start, Start::Mixed) && r % 2 == 1) {
         return sample::random_order(m.n(), opt.seed, r as u64);
     }
     let mut rng = super::task_rng(opt.seed ^ MULTI_SALT, r as u64);
