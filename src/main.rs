@@ -316,7 +316,13 @@ fn run(cli: Cli) -> Result<()> {
                 Some(e) => Budget::Evaluations(e),
                 None => Budget::Seconds(budget),
             };
-            let base = Options { seed: inst.seed, ..Options::default() };
+            // Ctrl-C ends the method running (its row keeps what it found) and skips the rest.
+            let base = Options {
+                seed: inst.seed,
+                progress: !json && std::io::stderr().is_terminal(),
+                stop: interruptible(),
+                ..Options::default()
+            };
             let c = compare::compare(&i.matrix, obj, &methods, b, &base)?;
             let md = compare::markdown(&c);
             if let Some(o) = &out {
@@ -389,6 +395,14 @@ fn given_order(text: &str, name: &str, i: &Instance) -> Result<Vec<u32>> {
     Ok(order)
 }
 
+/// A stop that Ctrl-C interrupts: the search then reports its best so far (optimal: false).
+fn interruptible() -> Stop {
+    let stop = Stop::new();
+    let flag = stop.flag();
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    stop
+}
+
 fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>, i: &Instance) -> Result<Options> {
     let start = match s.start.as_str() {
         "auto" => Start::Auto,
@@ -401,10 +415,7 @@ fn options(s: &SearchArgs, seed: u64, max_memory: Option<u128>, i: &Instance) ->
             Start::Given(given_order(&text, f, i)?)
         }
     };
-    let stop = Stop::new();
-    let flag = stop.flag();
-    // Ctrl-C stops the search, which then reports its best so far (optimal: false).
-    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    let stop = interruptible();
     Ok(Options {
         time_limit: s.time_limit,
         seed,

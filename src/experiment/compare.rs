@@ -99,6 +99,9 @@ pub struct Comparison {
     pub seed: u64,
     /// Rows in the order asked.
     pub rows: Vec<Row>,
+    /// Stopped by Ctrl-C: the last row's method was cut short and the methods after it
+    /// were not run.
+    pub interrupted: bool,
 }
 
 /// Runs every method with the same budget; `sample` is added if missing (it is the reference).
@@ -119,9 +122,14 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
         list.insert(0, Method::Sample);
     }
     let mut rows = Vec::new();
+    // One bar over the methods (each method's own progress off), the current one named.
+    let pb = crate::search::stop::progress(base.progress, list.len() as u64, "compare");
+    pb.enable_steady_tick(std::time::Duration::from_millis(200));
     for &method in &list {
+        pb.set_message(format!("compare: {}", method.name()));
         let mut opt = base.clone();
-        opt.stop = crate::search::Stop::new();
+        opt.progress = false;
+        opt.stop = base.stop.fresh();
         match budget {
             Budget::Seconds(s) => {
                 opt.time_limit = Some(s);
@@ -148,12 +156,18 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
         }
         let r = search::run(m, obj, method, &opt)?;
         rows.push(Row::of(method.name(), &r));
+        pb.inc(1);
+        if base.stop.interrupted() {
+            break;
+        }
     }
+    pb.finish_and_clear();
+    let interrupted = base.stop.interrupted();
     let s = rows.iter().find(|r| r.method == "sample").cloned().expect("sample row");
     for r in rows.iter_mut().filter(|r| r.method != "sample") {
         score(r, &s);
     }
-    Ok(Comparison { budget, seed: base.seed, rows })
+    Ok(Comparison { budget, seed: base.seed, rows, interrupted })
 }
 
 /// Fills the Z statistics of `r` against the sampling row `s`.
@@ -183,6 +197,9 @@ pub fn markdown(c: &Comparison) -> String {
         },
         c.seed
     ));
+    if c.interrupted {
+        s.push_str("Interrupted: the last method was cut short, and the methods after it were not run.\n\n");
+    }
     s.push_str("| method | count | mean | min | max | sd | Z | Z' | Z'' | P_c | P_ln | seconds |\n");
     s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for r in &c.rows {
@@ -203,4 +220,32 @@ pub fn markdown(c: &Comparison) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matrix::MatrixMeta;
+
+    /// Interrupted (Ctrl-C) before it starts, a comparison runs sampling's first batch, then
+    /// stops: the table holds that row alone, says it was interrupted, and the methods after
+    /// it are not run. Without the interrupt every method gets its row.
+    #[test]
+    fn an_interrupt_ends_the_comparison_after_the_method_it_cut() {
+        let n = 12;
+        let data = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { ((k * 7919) % 97) as f64 + 1.0 }).collect();
+        let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
+        let methods = [Method::Nn, Method::Ils];
+        let base = Options::default();
+        let whole = compare(&m, Objective::Path, &methods, Budget::Evaluations(200_000), &base).unwrap();
+        assert!(!whole.interrupted);
+        assert_eq!(whole.rows.iter().map(|r| r.method.as_str()).collect::<Vec<_>>(), ["sample", "nn", "ils"]);
+        base.stop.interrupt();
+        let cut = compare(&m, Objective::Path, &methods, Budget::Evaluations(200_000), &base).unwrap();
+        assert!(cut.interrupted);
+        assert_eq!(cut.rows.len(), 1);
+        assert!(cut.rows[0].method == "sample" && cut.rows[0].count > 0 && cut.rows[0].min.is_finite());
+        assert!(markdown(&cut).contains("Interrupted"));
+        assert!(!markdown(&whole).contains("Interrupted"));
+    }
 }

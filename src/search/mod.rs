@@ -380,7 +380,22 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
     if opt.bins == 0 {
         return Err(Error::invalid("bins", "must be >= 1"));
     }
+    // Under a deadline the clock is the progress to show: one spinner for the whole run, and
+    // none of the method's own bars (over runs or chunks) beside it.
+    let spinner = match opt.stop.deadline() {
+        Some(d) if opt.progress => {
+            opt.progress = false;
+            stop::progress_until(true, d.saturating_duration_since(std::time::Instant::now()).as_secs_f64(), method.name())
+        }
+        _ => indicatif::ProgressBar::hidden(),
+    };
     let opt = &opt;
+    let result = dispatch(m, obj, method, opt);
+    spinner.finish_and_clear();
+    result
+}
+
+fn dispatch(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
     match method {
         Method::Brute => brute::solve(m, obj, opt),
         Method::Dp => held_karp::solve(m, obj, opt),

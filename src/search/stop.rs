@@ -63,6 +63,11 @@ impl Stop {
     pub fn done(&self) -> bool {
         self.flag.load(Ordering::Relaxed) || self.goal_reached() || self.deadline.is_some_and(|d| Instant::now() >= d)
     }
+    /// A stop with this one's interrupt flag and neither its deadline nor its goal: for a
+    /// new piece of work (the next method of a comparison) that Ctrl-C must still stop.
+    pub fn fresh(&self) -> Stop {
+        Stop { flag: self.flag.clone(), goal: None, deadline: None }
+    }
     /// True once interrupted (not counting the deadline or the goal).
     pub fn interrupted(&self) -> bool {
         self.flag.load(Ordering::Relaxed)
@@ -80,6 +85,23 @@ pub fn progress(show: bool, len: u64, what: &str) -> indicatif::ProgressBar {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     pb.set_message(what.to_string());
+    pb
+}
+
+/// A spinner when `show`, else a hidden one, for work bounded by a deadline `secs` away: its
+/// elapsed time redraws by itself (a bar over runs or chunks would stand still until the
+/// deadline, or, for sampling's open-ended chunk count, show no progress at all).
+pub fn progress_until(show: bool, secs: f64, what: &str) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new_spinner();
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed_precise}]")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    pb.set_message(format!("{what} (time limit {secs:.1} s)"));
+    pb.enable_steady_tick(Duration::from_millis(200));
     pb
 }
 
@@ -103,5 +125,18 @@ mod tests {
         assert!(!base.done() && !base.goal_reached());
         base.interrupt();
         assert!(a.interrupted() && base.done());
+    }
+
+    /// A fresh stop keeps the interrupt flag and drops the deadline and the goal.
+    #[test]
+    fn fresh_keeps_only_the_interrupt() {
+        let base = Stop::new();
+        let a = base.with_goal().with_deadline(0.0);
+        a.reach_goal();
+        assert!(a.done());
+        let f = a.fresh();
+        assert!(!f.done() && f.deadline().is_none() && !f.goal_reached());
+        base.interrupt();
+        assert!(f.done() && f.interrupted());
     }
 }
