@@ -124,7 +124,9 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
     let mut rows = Vec::new();
     // One bar over the methods (each method's own progress off), the current one named.
     let pb = crate::search::stop::progress(base.progress, list.len() as u64, "compare");
-    pb.enable_steady_tick(std::time::Duration::from_millis(200));
+    if base.progress {
+        pb.enable_steady_tick(std::time::Duration::from_millis(200));
+    }
     for &method in &list {
         pb.set_message(format!("compare: {}", method.name()));
         let mut opt = base.clone();
