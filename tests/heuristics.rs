@@ -253,6 +253,29 @@ fn local_search_multi_start_varies_its_runs() {
     }
 }
 
+/// Under an evaluation budget ILS's runs split it and stop at their share, dives included
+/// (6D N=3 energy: a tight bound, so the runs dive first, up to 70% of their share; 6D N=2
+/// time: a loose one, no dives): what they report is the budget, give or take the last kick's
+/// repair, on one thread as on two.
+#[test]
+fn ils_spends_its_evaluation_budget() {
+    for (n, cost) in [(3, CostKind::Energy), (2, CostKind::Time)] {
+        let m = grid(6, n, GridKind::Rect, Model::Exact, cost);
+        let big = m.n() as u64 + 1;
+        let go = |e: u64, threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let opt = Options { runs: Some(2), evaluations: Some(e), seed: 3, ..Options::default() };
+            pool.install(|| run(&m, Objective::Path, Method::Ils, &opt).unwrap())
+        };
+        for e in [20_000_000, 60_000_000] {
+            let r = go(e, 1);
+            assert!(r.evaluations + 2 * big >= e && r.evaluations <= e + 2 * 200 * big, "{cost:?}: {} for {e}", r.evaluations);
+            let again = go(e, 2);
+            assert_eq!((r.cost, &r.path, r.evaluations), (again.cost, &again.path, again.evaluations), "{cost:?}");
+        }
+    }
+}
+
 #[test]
 fn improvement_never_worsens_the_given_start() {
     let m = grid(2, 4, GridKind::Random, Model::Exact, CostKind::Time);

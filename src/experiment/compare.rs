@@ -150,9 +150,9 @@ pub fn compare(m: &CostMatrix, obj: Objective, methods: &[Method], budget: Budge
                     opt.evaluations = Some(e);
                 } else if method == Method::Ils {
                     // A fixed number of runs (not one per thread): the same table on any machine.
+                    // They split the budget; each run's dives and kicks stop at its share.
                     opt.runs = Some(EVALUATION_RUNS);
-                    // A kick plus repair examines roughly 100 arcs per node touched.
-                    opt.iterations = Some((e / (EVALUATION_RUNS as u64 * 2000)).max(1));
+                    opt.evaluations = Some(e);
                 }
             }
         }

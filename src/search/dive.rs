@@ -15,7 +15,7 @@
 //! use phasetsp::bound::assignment::Assignment;
 //! use phasetsp::path::Objective;
 //! use phasetsp::search::{dive, Stop};
-//! let lim = dive::Limits { max_nodes: 100, short: false };
+//! let lim = dive::Limits { max_nodes: 100, short: false, max_work: u64::MAX };
 //! // Two 2-cycles (0 1) and (2 3) are the assignment; the cheapest tour joins them.
 //! let inf = f64::INFINITY;
 //! #[rustfmt::skip]
@@ -80,6 +80,9 @@ struct Scratch {
     touched: Vec<u32>,
     scanned: Vec<u32>,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Arcs looked at so far (candidate arcs scanned, plus `n` per node for its copy of the
+    /// assignment and its subtour scan): the dives' work in arc lookups.
+    work: u64,
 }
 
 impl SparseAp {
@@ -100,6 +103,7 @@ impl SparseAp {
                 s.heap.push(Reverse((key(d), j)));
             }
         };
+        s.work += g.adj[a].len() as u64;
         for &(j, c) in &g.adj[a] {
             if g.allowed(a, j) {
                 relax(s, j, c - self.u[a] - self.v[j as usize], a as u32);
@@ -122,6 +126,7 @@ impl SparseAp {
                 break;
             }
             let (i, d) = (i as usize, s.dist[ju]);
+            s.work += g.adj[i].len() as u64;
             for &(k, c) in &g.adj[i] {
                 if g.allowed(i, k) {
                     relax(s, k, d + c - self.u[i] - self.v[k as usize], i as u32);
@@ -198,6 +203,8 @@ impl Dive<'_> {
         if ap.cost >= self.best || self.stopped() {
             return;
         }
+        // The successor list and its subtours: n lookups' worth of work.
+        self.s.work += self.n as u64;
         let succ: Vec<usize> = ap.col_of.iter().map(|&j| j as usize).collect();
         let cyc = cycles(&succ);
         if cyc.len() == 1 {
@@ -318,6 +325,19 @@ impl<'a> Candidates<'a> {
     /// and between children of equal bound (many, on symmetric grids) are broken by `rng`, so
     /// each dive is different; each looks only for tours below the best so far.
     pub fn dives(&self, start: &[u32], lim: &Limits, count: usize, stop: &Stop, rng: &mut Xoshiro256PlusPlus) -> Option<Vec<u32>> {
+        self.dives_counted(start, lim, count, stop, rng).0
+    }
+
+    /// [`Candidates::dives`], with the arc lookups the dives took; they stop (between dives)
+    /// once those reach `lim.max_work`.
+    pub fn dives_counted(
+        &self,
+        start: &[u32],
+        lim: &Limits,
+        count: usize,
+        stop: &Stop,
+        rng: &mut Xoshiro256PlusPlus,
+    ) -> (Option<Vec<u32>>, u64) {
         let (n, obj, w, root) = (self.n, self.obj, self.w, self.root);
         let big = root.size();
         let upper = walk_cost(w, big, &path::to_successors(start, n, obj));
@@ -336,6 +356,7 @@ impl<'a> Candidates<'a> {
             touched: Vec::new(),
             scanned: Vec::new(),
             heap: BinaryHeap::new(),
+            work: 0,
         };
         let mut d = Dive {
             g,
@@ -354,17 +375,19 @@ impl<'a> Candidates<'a> {
         let mut hint = 0;
         for _ in 0..count {
             d.cap = if lim.short && hint > 0 { 2 * hint } else { u64::MAX };
-            if stop.done() {
+            if stop.done() || d.s.work >= lim.max_work {
                 break;
             }
             d.nodes = 0;
             d.first = 0;
+            // The root's copy of the assignment.
+            d.s.work += big as u64;
             d.explore(ap.clone());
             if d.first > 0 && hint == 0 {
                 hint = d.first;
             }
         }
-        d.best_succ.map(|s| path::from_successors(&s, n, obj))
+        (d.best_succ.map(|s| path::from_successors(&s, n, obj)), d.s.work)
     }
 }
 
@@ -376,6 +399,8 @@ pub struct Limits {
     /// Stop at twice the nodes the first tour took: the dive's first tours are what it is for,
     /// and backtracking at the bottom of the tree rarely beats them.
     pub short: bool,
+    /// Arc lookups after which no further dive starts (`u64::MAX`: no limit).
+    pub max_work: u64,
 }
 
 #[cfg(test)]
@@ -405,7 +430,8 @@ mod tests {
                 let start: Vec<u32> = (0..n as u32).collect();
                 let brute = crate::search::brute::solve(&m, obj, &Default::default()).unwrap();
                 let cand = Candidates::new(n, obj, &w, &root, &start, big);
-                let found = cand.dives(&start, &Limits { max_nodes: u64::MAX, short: false }, 1, &Stop::new(), &mut rng);
+                let found =
+                    cand.dives(&start, &Limits { max_nodes: u64::MAX, short: false, max_work: u64::MAX }, 1, &Stop::new(), &mut rng);
                 let best = found.as_ref().map_or(path::cost(&m, obj, &start), |p| path::cost(&m, obj, p));
                 assert!((best - brute.cost).abs() < 1e-9, "seed {seed} {obj:?}: dive {best}, brute {}", brute.cost);
                 if let Some(p) = found {
@@ -426,11 +452,31 @@ mod tests {
             let root = Assignment::solve(big, &w).unwrap();
             let start: Vec<u32> = (0..n as u32).rev().collect();
             let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
-            let lim = Limits { max_nodes: 200, short: true };
+            let lim = Limits { max_nodes: 200, short: true, max_work: u64::MAX };
             if let Some(p) = cand.dives(&start, &lim, 4, &Stop::new(), &mut crate::search::task_rng(seed, 0)) {
                 path::validate(&p, n).unwrap();
                 assert!(path::cost(&m, Objective::Path, &p) < path::cost(&m, Objective::Path, &start));
             }
         }
+    }
+
+    /// The dives count their work (at least `n` lookups a node), more dives more work, and a
+    /// work cap stops them between dives: with a cap of one lookup only the first dive runs.
+    #[test]
+    fn dives_count_their_work_and_stop_at_the_cap() {
+        let n = 30;
+        let m = random(n, 4);
+        let (big, w) = tour_matrix(&m, Objective::Path);
+        let root = Assignment::solve(big, &w).unwrap();
+        let start: Vec<u32> = (0..n as u32).rev().collect();
+        let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
+        let work = |count: usize, max_work: u64| {
+            let lim = Limits { max_nodes: 200, short: false, max_work };
+            cand.dives_counted(&start, &lim, count, &Stop::new(), &mut crate::search::task_rng(4, 0)).1
+        };
+        let one = work(1, u64::MAX);
+        assert!(one >= big as u64, "{one}");
+        assert!(work(4, u64::MAX) > one);
+        assert_eq!(work(4, 1), one);
     }
 }

@@ -10,8 +10,9 @@
 //! three-block reversal's slack ([`MoveSet::reorder_slack`]) to the largest short head swap
 //! gain in its walk, so that the repair finds such reversals from either end.
 //!
-//! Stops on the deadline, on Ctrl-C, or after a fixed number of kicks (`iterations`), which
-//! makes runs reproducible exactly.
+//! Stops on the deadline, on Ctrl-C, after a fixed number of kicks (`iterations`), or once
+//! its kicks and moves, each counted as a look at every node of the walk, reach an evaluation
+//! budget (`evaluations`, in arc lookups); the last two make runs reproducible exactly.
 
 use super::local::{descend, enqueue, local_search, MoveSet};
 use super::neighbours::Neighbours;
@@ -87,9 +88,11 @@ pub fn iterate<C: ArcCost>(
     if last < 4 {
         return (0, false);
     }
-    let stop =
-        if opt.iterations.is_none() && opt.stop.deadline().is_none() { opt.stop.with_deadline(DEFAULT_SECONDS) } else { opt.stop.clone() };
+    let bounded = opt.iterations.is_some() || opt.evaluations.is_some() || opt.stop.deadline().is_some();
+    let stop = if bounded { opt.stop.clone() } else { opt.stop.with_deadline(DEFAULT_SECONDS) };
     let max_iter = opt.iterations.unwrap_or(u64::MAX);
+    // An evaluation budget in arc lookups: a kick or a move looks at every node of the walk.
+    let max_evals = opt.evaluations.map_or(u64::MAX, |e| e / n as u64);
     let target = opt.target.unwrap_or(f64::NEG_INFINITY);
     let mut cur = t.clone();
     let mut best = t.clone();
@@ -107,7 +110,7 @@ pub fn iterate<C: ArcCost>(
         if best.cost <= target + t.eps() {
             stop.reach_goal();
         }
-        if it >= max_iter || stop.done() {
+        if it >= max_iter || applied + it >= max_evals || stop.done() {
             break;
         }
         it += 1;

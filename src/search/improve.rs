@@ -375,6 +375,12 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let waves = runs.div_ceil(threads);
     let started = AtomicUsize::new(0);
     let tour = |w: Vec<u32>| if moves.reverses() { Tour::new(c, &w, eps) } else { Tour::arcs_only(c, &w, eps) };
+    // Evaluations are counted in moves and kicks, each worth a look at every node of the walk
+    // (`big` arc lookups).
+    let big = c.len() as u64;
+    // Under an evaluation budget ILS's runs split it evenly; the dives may take up to
+    // `DIVE_SHARE` of a run's share (as of its time under a deadline), the kicks the rest.
+    let run_budget = if method == Method::Ils { opt.evaluations.map(|e| e / runs as u64) } else { None };
     let one = |r: usize, order: Vec<u32>| -> Option<(f64, Vec<u32>, u64, bool)> {
         // A run that would start after the target was reached has nothing to add: it is
         // left out rather than counted with its unsearched start.
@@ -384,16 +390,18 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         let wave = (started.fetch_add(1, Ordering::Relaxed) / threads).min(waves - 1);
         let opt = &Options { stop: opt.stop.share(1.0 / (waves - wave) as f64), ..opt.clone() };
         let dive_stop = opt.stop.share(DIVE_SHARE);
-        let order = match &dive {
+        let max_work = run_budget.map_or(u64::MAX, |b| (DIVE_SHARE * b as f64) as u64);
+        let (order, dived) = match &dive {
             Some(cand) => {
-                let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true };
+                let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true, max_work };
                 let mut rng = super::task_rng(opt.seed ^ DIVE_SALT, r as u64);
-                cand.dives(&order, &lim, DIVES, &dive_stop, &mut rng).unwrap_or(order)
+                let (found, work) = cand.dives_counted(&order, &lim, DIVES, &dive_stop, &mut rng);
+                (found.unwrap_or(order), work.div_ceil(big))
             }
-            None => order,
+            None => (order, 0),
         };
         let mut t = tour(walk(order));
-        let mut evals = local_search(&mut t, &nb, moves, &opt.stop);
+        let mut evals = dived + local_search(&mut t, &nb, moves, &opt.stop);
         let mut stopped = false;
         let mut fallback = None;
         let mut ils_opt = opt.clone();
@@ -403,7 +411,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
             let (e, s) = ils::iterate(
                 &mut t,
                 &nb,
-                &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), ..opt.clone() },
+                &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), evaluations: None, ..opt.clone() },
                 r as u64,
                 ils::Escape::Kick,
                 stall_per_node,
@@ -418,7 +426,9 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 evals += local_search(&mut t, &nb, moves, &opt.stop);
             }
         }
-        if method == Method::Ils && !stopped && ils_opt.iterations != Some(0) {
+        // What is left of the run's evaluation budget, for the kicks.
+        ils_opt.evaluations = run_budget.map(|b| b.saturating_sub(evals * big));
+        if method == Method::Ils && !stopped && ils_opt.iterations != Some(0) && ils_opt.evaluations != Some(0) {
             // A run from the NN/patching start on a loose-bound instance restarts at random
             // when it stalls: the start's basin can hold it for good (6D N=3 time).
             let escape = if probe && r.is_multiple_of(2) { ils::Escape::Restart } else { ils::Escape::Kick };
@@ -441,7 +451,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         // More runs, in batches of a fixed size (so that an evaluation budget gives the same
         // runs on any number of threads), until the budget is spent. A run the deadline cut
         // short is marked stopped; such runs are left out where complete ones exist.
-        let spent = |res: &[(f64, Vec<u32>, u64, bool)]| res.iter().map(|r| r.2 * n as u64).sum::<u64>() + started_at(res.len());
+        let spent = |res: &[(f64, Vec<u32>, u64, bool)]| res.iter().map(|r| r.2 * big).sum::<u64>() + started_at(res.len());
         while !opt.stop.done() && budget.is_none_or(|e| spent(&results) < e) {
             let first = results.len();
             let more: Vec<_> = (first..first + MULTI_BATCH)
@@ -460,7 +470,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
     res.runs = Some(RunStats::of(&costs));
     res.run_costs = costs;
-    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * (n as u64) + started_at(results.len());
+    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * big + started_at(results.len());
     res.interrupted = opt.stop.interrupted();
     if let Some(o) = optimum {
         res.optimal = best.0 <= o + eps;

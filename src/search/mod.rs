@@ -160,8 +160,9 @@ pub struct Options {
     /// Kicks per ILS run (0: the local search from the start alone); with neither it nor a
     /// time limit a run kicks for [`ils::DEFAULT_SECONDS`].
     pub iterations: Option<u64>,
-    /// 2opt and oropt without `runs`: start runs (in batches of a fixed size) until they have
-    /// spent this many arc evaluations, or the deadline comes (default none).
+    /// An effort budget in arc lookups (default none; `compare --evaluations`): 2opt and oropt
+    /// without `runs` start runs, in batches of a fixed size, until they have spent it; ILS's
+    /// runs split it, each run's dives and kicks stopping at its share.
     pub evaluations: Option<u64>,
     /// ILS: every run stops once one has a path at or below this cost (default none).
     pub target: Option<f64>,
