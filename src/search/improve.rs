@@ -447,21 +447,33 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         Some((path::cost(m, obj, &order), order, evals, stopped))
     };
     let mut results: Vec<(f64, Vec<u32>, u64, bool)> = init.into_par_iter().enumerate().filter_map(|(r, o)| one(r, o)).collect();
+    let mut launched = results.len();
     if let Some(budget) = multi {
         // More runs, in batches of a fixed size (so that an evaluation budget gives the same
-        // runs on any number of threads), until the budget is spent. A run the deadline cut
-        // short is marked stopped; such runs are left out where complete ones exist.
-        let spent = |res: &[(f64, Vec<u32>, u64, bool)]| res.iter().map(|r| r.2 * big).sum::<u64>() + started_at(res.len());
-        while !opt.stop.done() && budget.is_none_or(|e| spent(&results) < e) {
-            let first = results.len();
-            let more: Vec<_> = (first..first + MULTI_BATCH)
+        // runs on any number of threads), until the budget is spent. Runs the deadline cut
+        // short are left out (the first run stays), and only the best run so far keeps its
+        // path: a long multi-start on a small instance makes millions of runs.
+        let mut spent = results.iter().map(|r| r.2 * big).sum::<u64>();
+        let mut best = 0;
+        while !opt.stop.done() && budget.is_none_or(|e| spent + started_at(launched) < e) {
+            let more: Vec<_> = (launched..launched + MULTI_BATCH)
                 .into_par_iter()
                 .filter_map(|r| one(r, multi_start(m, &start, opt, r)).map(|x| (x.0, x.1, x.2, opt.stop.done())))
                 .collect();
-            results.extend(more);
-        }
-        if results.iter().any(|r| !r.3) {
-            results.retain(|r| !r.3);
+            launched += MULTI_BATCH;
+            for (cost, order, evals, cut) in more {
+                spent += evals * big;
+                if cut {
+                    continue;
+                }
+                if cost < results[best].0 {
+                    results[best].1 = Vec::new();
+                    best = results.len();
+                    results.push((cost, order, evals, false));
+                } else {
+                    results.push((cost, Vec::new(), evals, false));
+                }
+            }
         }
     }
     pb.finish_and_clear();
@@ -470,7 +482,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
     res.runs = Some(RunStats::of(&costs));
     res.run_costs = costs;
-    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * big + started_at(results.len());
+    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * big + started_at(launched);
     res.interrupted = opt.stop.interrupted();
     if let Some(o) = optimum {
         res.optimal = best.0 <= o + eps;
