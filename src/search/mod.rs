@@ -396,6 +396,7 @@ pub fn run(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Res
     result
 }
 
+/// The method's own solver, on validated options.
 fn dispatch(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> Result<SearchResult> {
     match method {
         Method::Brute => brute::solve(m, obj, opt),
