@@ -34,10 +34,8 @@ pub const WORK_COPIES: u128 = 4;
 /// dense copies of the tour matrix would not fit in `limit` (or in the memory available).
 pub fn check_room(what: &str, m: &CostMatrix, obj: Objective, limit: Option<u128>) -> crate::Result<()> {
     let big = m.n() + usize::from(obj == Objective::Path);
-    let need = CostMatrix::bytes_for(big)
-        .and_then(|b| b.checked_mul(WORK_COPIES))
-        .ok_or_else(|| crate::Error::invalid("n", format!("{big} nodes: matrix size overflows")))?;
-    crate::error::check_memory(&format!("{what} ({WORK_COPIES} copies of the {big} x {big} tour matrix)"), need, limit)
+    let what = format!("{what} ({WORK_COPIES} copies of the {big} x {big} tour matrix)");
+    crate::matrix::build::check_copies(&what, big, WORK_COPIES, limit)
 }
 
 /// The bounds printed by `phasetsp bound` (JSON keys `assignment`, `lagrangian`,

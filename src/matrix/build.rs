@@ -23,10 +23,16 @@ use std::sync::OnceLock;
 
 /// Refuses an `n x n` matrix (`copies` of it) that would not fit, before allocating.
 pub fn check_fits(n: usize, copies: u128, limit: Option<u128>) -> Result<()> {
+    check_copies(&format!("the {n} x {n} cost matrix"), n, copies, limit)
+}
+
+/// Refuses `copies` dense `n x n` arrays of 8-byte entries, needed for `what`, that would not
+/// fit in `limit` (or in the memory available), before allocating.
+pub fn check_copies(what: &str, n: usize, copies: u128, limit: Option<u128>) -> Result<()> {
     let need = CostMatrix::bytes_for(n)
         .and_then(|b| b.checked_mul(copies))
         .ok_or_else(|| Error::invalid("n", format!("{n} points: matrix size overflows")))?;
-    check_memory(&format!("the {n} x {n} cost matrix"), need, limit)
+    check_memory(what, need, limit)
 }
 
 fn meta(points: &Points, spec: &CostSpec) -> MatrixMeta {

@@ -308,7 +308,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let share = if c.len() > AP_SPARSE_MIN { 0.8 } else { 0.6 };
     // Its tour matrix is a copy of the whole matrix: an optimisation, left out where it does
     // not fit.
-    let ap_fits = crate::error::check_memory("", 8 * (c.len() as u128).pow(2), opt.max_memory).is_ok();
+    let ap_fits = crate::matrix::build::check_copies("", c.len(), 1, opt.max_memory).is_ok();
     let (ap, nb) = match if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
