@@ -38,7 +38,7 @@ done
   echo "- command: \`perf/bounds.sh --instances $instances --steps $steps --time-limit $limit\`"
   echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+  echo "- CPU: $(machine)"
   echo "- bounds on the open-path objective; \`lagrangian_steps\` below the cap means the ascent stopped itself (step size gone) or hit the time limit (see seconds)."
 } > "$out/README.md"
 python3 - "$csv" > "$out/summary.md" <<'EOF'

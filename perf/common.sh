@@ -26,3 +26,8 @@ phase_args() {
     *) return 1 ;;
   esac
 }
+
+# The machine, for a record's README: CPU model and core count.
+machine() {
+  echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+}

@@ -54,7 +54,7 @@ done
   echo "- command: \`perf/compare.sh --instances $instances --budgets $budgets --evaluations $evaluations --methods $methods --seed $seed\`"
   echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+  echo "- CPU: $(machine)"
   echo "- one \`compare\` per instance and budget, every method with the same budget on the same seed; Z = (mean - mean_sample) / sd_sample, Z' = (min - min_sample) / sd_sample, Z'' = (max - min_sample) / sd_sample. Under an evaluation budget the seconds are what it took."
 } > "$out/README.md"
 python3 - "$csv" > "$out/summary.md" <<'PY'

@@ -35,7 +35,7 @@ done
   echo
   echo "- command: \`perf/exact.sh $limit\` (solve --method bnb --time-limit $limit)"
   echo "- commit: $commit"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+  echo "- CPU: $(machine)"
   echo
   echo "| instance | node bound | n | cost | proven lower bound | optimal | seconds | known optimum |"
   echo "|---|---|---:|---:|---:|---|---:|---:|"

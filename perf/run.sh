@@ -53,7 +53,7 @@ done
   echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
   echo "- peers: $($PY -m pip freeze 2>/dev/null | grep -Ei '^(elkai|fast.tsp|ortools)=' | tr '\n' ' ')"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+  echo "- CPU: $(machine)"
   echo "- phasetsp-2t uses both cores (one ILS run per thread); phasetsp-1t, LKH and OR-Tools use one; fast-tsp its default (max_threads=1)."
   echo "- every cost is recomputed in floating point from the returned order (exact cost model)."
 } > "$out/README.md"

@@ -46,7 +46,7 @@ done
   echo "- command: \`perf/ttt.sh --instance $inst --target $target --limit $limit --seeds $seeds --threads $threads${bin:+ --bin $bin}\`"
   echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
-  echo "- CPU: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+  echo "- CPU: $(machine)"
   echo "- one ILS run per thread; every run stops when one of them reaches the target (\`solve --target\`) or at the limit."
 } > "$out/README.md"
 python3 - "$raw" > "$out/summary.md" <<'PY'
