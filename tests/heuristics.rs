@@ -242,10 +242,17 @@ fn local_search_multi_start_varies_its_runs() {
                 assert!((path::cost(&m, Objective::Path, &r.path) - r.cost).abs() < 1e-9);
                 let budget = |e: u64, threads: usize| {
                     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-                    pool.install(|| run(&m, Objective::Path, method, &Options { evaluations: Some(e), ..base.clone() }).unwrap().run_costs)
+                    pool.install(|| run(&m, Objective::Path, method, &Options { evaluations: Some(e), ..base.clone() }).unwrap())
                 };
-                let (small, large) = (budget(2_000, 1), budget(20_000, 1));
-                assert_eq!(small, budget(2_000, 2), "{method:?} {start:?}");
+                // The set-up (assignment problem, candidate lists, NN starts) and the first
+                // run are spent whatever the budget; the batches come out of the rest.
+                let floor = budget(1, 1);
+                assert_eq!(floor.run_costs.len(), 1);
+                // At least the assignment problem's reductions (four passes over the 13-node
+                // tour matrix) and a candidate list's pass.
+                assert!(floor.evaluations > 5 * 13 * 13, "{}", floor.evaluations);
+                let (small, large) = (budget(floor.evaluations + 2_000, 1).run_costs, budget(floor.evaluations + 20_000, 1).run_costs);
+                assert_eq!(small, budget(floor.evaluations + 2_000, 2).run_costs, "{method:?} {start:?}");
                 assert!(small.len() > 1 && (small.len() - 1) % MULTI_BATCH == 0, "{}", small.len());
                 assert!(large.len() > small.len() && large.starts_with(&small));
             }
@@ -267,7 +274,8 @@ fn ils_spends_its_evaluation_budget() {
             let opt = Options { runs: Some(2), evaluations: Some(e), seed: 3, ..Options::default() };
             pool.install(|| run(&m, Objective::Path, Method::Ils, &opt).unwrap())
         };
-        for e in [20_000_000, 60_000_000] {
+        // Above the set-up's reads (6D N=3 energy: about 16 M).
+        for e in [30_000_000, 70_000_000] {
             let r = go(e, 1);
             assert!(r.evaluations + 2 * big >= e && r.evaluations <= e + 2 * 200 * big, "{cost:?}: {} for {e}", r.evaluations);
             let again = go(e, 2);
@@ -302,7 +310,9 @@ fn ils_stops_at_the_optimum_on_small_instances() {
         let r = run(&m, obj, Method::Ils, &opt).unwrap();
         assert!((r.cost - best).abs() < 1e-9, "n = {n}");
         assert!(r.optimal && r.lower_bound == Some(best), "n = {n}");
-        assert!(r.evaluations < 1_000_000, "n = {n}: {} evaluations", r.evaluations);
+        // What the proof read is counted, beside the kicks.
+        let proof = run(&m, obj, Method::Dp, &Options::default()).unwrap().evaluations;
+        assert!(r.evaluations > proof && r.evaluations < proof + 1_000_000, "n = {n}: {} evaluations", r.evaluations);
     }
     let m = random_matrix(ILS_PROVE_MAX + 1, 1000, 3);
     let r = run(&m, Objective::Path, Method::Ils, &Options { iterations: Some(50), ..Options::default() }).unwrap();

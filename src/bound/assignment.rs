@@ -28,6 +28,9 @@ pub struct Assignment {
     way: Vec<usize>,
     todo: Vec<usize>,
     reached: Vec<usize>,
+    /// Arc-cost reads so far (solve and every re-solve): what the equal-evaluations mode of
+    /// `compare` charges the searches that use the bound.
+    lookups: u64,
 }
 
 impl Assignment {
@@ -48,6 +51,8 @@ impl Assignment {
             way: vec![0; n + 1],
             todo: Vec::with_capacity(n),
             reached: Vec::with_capacity(n),
+            // The reductions: constant rows and columns, column minima, row minima.
+            lookups: 4 * (n as u64).pow(2),
         };
         // Column then row reduction, and a greedy matching on the arcs they make tight (the
         // Jonker-Volgenant start): most rows are matched before any augmenting path is searched.
@@ -79,6 +84,7 @@ impl Assignment {
             }
         }
         for j in (0..n).filter(|&j| flat_col[j]) {
+            a.lookups += n as u64;
             a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
             if !a.v[j + 1].is_finite() {
                 return None;
@@ -146,6 +152,8 @@ impl Assignment {
             way: vec![0; n + 1],
             todo: Vec::new(),
             reached: Vec::new(),
+            // The pass over the rows.
+            lookups: (n as u64).pow(2),
         };
         // Column reduction, row reduction and a greedy matching on the tight arcs.
         for j in (0..n).filter(|&j| !flat_col[j]) {
@@ -169,6 +177,7 @@ impl Assignment {
             }
         }
         for j in (0..n).filter(|&j| flat_col[j]) {
+            a.lookups += n as u64;
             a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
         }
         // Every arc of the lists has a reduced cost >= 0 now except, possibly, those of rows
@@ -200,6 +209,7 @@ impl Assignment {
                 return None;
             }
             // Arcs with a negative reduced cost, by row, and rows whose assigned arc is not tight.
+            a.lookups += (n as u64).pow(2);
             let (u, v) = (&a.u, &a.v);
             let succ = a.successors();
             let below: Vec<(Vec<(u32, f64)>, bool)> = (0..n)
@@ -231,7 +241,11 @@ impl Assignment {
             }
         }
         // Rounding keeps some reduced cost below zero: the dense solver decides.
-        Self::solve_within(n, c, stop)
+        let spent = a.lookups;
+        Self::solve_within(n, c, stop).map(|mut d| {
+            d.lookups += spent;
+            d
+        })
     }
 
     /// [`Assignment::augment`] over sparse rows (0-based columns), Dijkstra with a binary heap.
@@ -244,6 +258,7 @@ impl Assignment {
         let found = loop {
             let i0 = self.p[j0];
             let base = dist - self.u[i0];
+            self.lookups += rows[i0 - 1].len() as u64;
             for &(j, x) in &rows[i0 - 1] {
                 let j = j as usize + 1;
                 if sp.done[j] {
@@ -326,6 +341,7 @@ impl Assignment {
             // The arc into j0 is tight, so a column's distance through row i0 is dist + its
             // reduced cost from i0.
             let base = dist - self.u[i0];
+            self.lookups += todo.len() as u64;
             let (mut best, mut at) = (f64::INFINITY, usize::MAX);
             for (k, &j) in todo.iter().enumerate() {
                 let h = base + row[j - 1] - self.v[j];
@@ -362,6 +378,12 @@ impl Assignment {
         debug_assert_eq!(self.p[s + 1], r + 1);
         self.p[s + 1] = 0;
         self.augment(r + 1, c)
+    }
+
+    /// Arc-cost reads of the solve and re-solves so far (the sparse solver's listed arcs
+    /// count once per scan).
+    pub fn lookups(&self) -> u64 {
+        self.lookups
     }
 
     /// Number of rows (and columns) of the matrix it solved.
@@ -558,5 +580,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The reads counted: every solve reads the whole matrix at least once, a dense
+    /// augmentation at most a row per column still to reach; the sparse start reads less than
+    /// the dense solver where the optimum uses cheap arcs (uniform random costs).
+    #[test]
+    fn lookups_count_the_arcs_read() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let n = 300;
+        let c: Vec<f64> = (0..n * n).map(|x| if x / n == x % n { f64::INFINITY } else { rng.gen_range(1..1000) as f64 }).collect();
+        let dense = Assignment::solve(n, &c).unwrap();
+        let sparse = Assignment::solve_sparse_within(n, &c, 16, &crate::search::Stop::new()).unwrap();
+        assert!((dense.cost(&c) - sparse.cost(&c)).abs() < 1e-9);
+        let sq = (n as u64).pow(2);
+        assert!(dense.lookups() > 4 * sq && dense.lookups() <= (4 + n as u64) * sq, "{}", dense.lookups());
+        assert!(sparse.lookups() >= 2 * sq && sparse.lookups() < dense.lookups(), "{} against {}", sparse.lookups(), dense.lookups());
+        // A re-solve adds its augmentation's reads.
+        let mut again = dense.clone();
+        let mut c2 = c.clone();
+        let s0 = again.successors()[0];
+        c2[s0] = f64::INFINITY;
+        assert!(again.forbid(0, s0, &c2));
+        assert!(again.lookups() > dense.lookups());
     }
 }

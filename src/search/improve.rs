@@ -110,6 +110,8 @@ struct Ap {
     patched: Vec<u32>,
     /// Patched cost within `TIGHT` of the bound: the assignment's arcs are nearly a tour.
     tight: bool,
+    /// Arc-cost reads of the solve, the patching and the candidate lists.
+    lookups: u64,
 }
 
 /// Arcs per row of the assignment problem's sparse start (plus every column's 4 cheapest).
@@ -138,14 +140,14 @@ impl Ap {
             Assignment::solve_within(big, &w, stop)?
         };
         let spare = rayon::current_num_threads() > 1;
-        let (patched, (reduced, plain)) = rayon::join(
+        let ((patched, patch_reads), (reduced, plain)) = rayon::join(
             // Patching reads the byte-index matrix where there is one (6D N=4 time, one
             // thread: 0.17-0.29 s against 0.34-0.41 s on the 8-byte tour matrix).
             || {
                 if C::ENTRY_BYTES < 8 {
-                    super::patching::patch(m.n(), obj, c, &sol)
+                    super::patching::patch_counted(m.n(), obj, c, &sol)
                 } else {
-                    super::patching::patch(m.n(), obj, &Dense { c: &w, n: big }, &sol)
+                    super::patching::patch_counted(m.n(), obj, &Dense { c: &w, n: big }, &sol)
                 }
             },
             || {
@@ -154,6 +156,9 @@ impl Ap {
             },
         );
         let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
+        // Every candidate list reads the whole matrix once.
+        let lists = if tight { 1 } else { 2 };
+        let lookups = sol.lookups() + patch_reads + lists * (c.len() as u64).pow(2);
         let nb = if tight {
             reduced
         } else {
@@ -163,7 +168,7 @@ impl Ap {
             let plain = plain.unwrap_or_else(|| Neighbours::new(c, LOOSE_EXTRA));
             reduced.union(plain).with_prune(true)
         };
-        Some((Ap { w, sol, patched, tight }, nb))
+        Some((Ap { w, sol, patched, tight, lookups }, nb))
     }
 }
 
@@ -189,6 +194,12 @@ fn few_values(m: &CostMatrix, method: Method) -> bool {
     method == Method::Ils && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
 }
 
+/// Whether an instance with `few` values and assignment solution `ap` is a plateau instance
+/// (its bound loose), which completes its candidate lists by ties.
+fn plateau_lists(few: bool, ap: Option<&Ap>) -> bool {
+    few && ap.is_some_and(|a| !a.tight)
+}
+
 /// Largest loose-bound instance whose odd ILS runs start at random; above it every run starts
 /// from the better of NN and patching. At 4,097 nodes a random start needs seconds of local
 /// search to catch up (6D N=4 time, 2 threads, seeds 1-3: 2948.13, 2947.94, 2947.15 at 1 s
@@ -211,25 +222,26 @@ fn auto_start(method: Method, ap: Option<&Ap>, plateau: bool, n: usize) -> Start
     }
 }
 
-/// The start of every run; `start` is resolved (`Auto` means `Nn` here).
-fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<Vec<Vec<u32>>> {
+/// The start of every run, and the arc-cost reads that made them (a nearest-neighbour path
+/// reads half the matrix); `start` is resolved (`Auto` means `Nn` here).
+fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<(Vec<Vec<u32>>, u64)> {
     Ok(match start {
         Start::Mixed => {
-            let mut v = starts(m, obj, &Start::Nn, opt, 1, ap)?;
+            let (mut v, reads) = starts(m, obj, &Start::Nn, opt, 1, ap)?;
             let nn = v.pop().expect("one start");
-            (0..runs).map(|r| if r % 2 == 0 { nn.clone() } else { sample::random_order(m.n(), opt.seed, r as u64) }).collect()
+            ((0..runs).map(|r| if r % 2 == 0 { nn.clone() } else { sample::random_order(m.n(), opt.seed, r as u64) }).collect(), reads)
         }
         Start::Given(p) => {
             path::validate(p, m.n())?;
-            vec![p.clone(); runs]
+            (vec![p.clone(); runs], 0)
         }
-        Start::Random => (0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(),
+        Start::Random => ((0..runs).map(|r| sample::random_order(m.n(), opt.seed, r as u64)).collect(), 0),
         Start::Nn | Start::Auto => {
             // Out of time with the assignment solved (at 4,097 points it and patching can take
             // the whole of a 1 s budget): the patched tour, without the NN paths (0.1 s and more
             // there; 6D N=4 time at 1 s, seeds 1-16: runs ended at up to 1.55 s, now 1.06 s).
             if let Some(a) = ap.filter(|_| opt.stop.done()) {
-                return Ok(vec![a.patched.clone(); runs]);
+                return Ok((vec![a.patched.clone(); runs], 0));
             }
             // The better of nearest neighbour and assignment patching. With the assignment
             // problem solved, patching is the start that matters (on phase-space grids it is
@@ -243,13 +255,14 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
                 Some(_) => 16,
                 None if m.n() > 2000 => 16,
                 None => m.n(),
-            };
+            }
+            .clamp(1, m.n());
             let nn = nearest::best_start(m, obj, opt, k);
             let best = match ap {
                 Some(a) if path::cost(m, obj, &a.patched) < path::cost(m, obj, &nn) => a.patched.clone(),
                 _ => nn,
             };
-            vec![best; runs]
+            (vec![best; runs], k as u64 * (m.n() as u64).pow(2) / 2)
         }
     })
 }
@@ -283,11 +296,11 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let n = m.n();
     // Held-Karp's table grows with the free nodes: all of them for a path, n - 1 for a tour.
     let free = if obj == Objective::Path { n } else { n - 1 };
-    let optimum = if method == Method::Ils && free <= ILS_PROVE_MAX {
+    let (optimum, proof_reads) = if method == Method::Ils && free <= ILS_PROVE_MAX {
         let exact = super::held_karp::solve(m, obj, &Options { progress: false, ..opt.clone() })?;
-        exact.optimal.then_some(exact.cost)
+        (exact.optimal.then_some(exact.cost), exact.evaluations)
     } else {
-        None
+        (None, 0)
     };
     // The runs stop at the target or at the optimum, whichever is higher (no run goes below it).
     let asked = opt.target;
@@ -313,7 +326,11 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
-    let plateau = few && ap.as_ref().is_some_and(|a| !a.tight);
+    // The set-up's arc-cost reads, which the runs share: the proof, the assignment problem
+    // with patching, the candidate lists (one pass over the matrix each) and the starts.
+    let lists = if ap.is_some() { 0 } else { 1 } + if plateau_lists(few, ap.as_ref()) { 1 } else { 0 };
+    let mut setup = proof_reads + ap.as_ref().map_or(0, |a| a.lookups) + lists * (c.len() as u64).pow(2);
+    let plateau = plateau_lists(few, ap.as_ref());
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
     let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
@@ -326,7 +343,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // (as many seeds better as worse); the TSPLIB instances stay optimal at 1 s on 1 and 2
     // threads.
     let nb = if nb.prune { nb.by_cost() } else { nb };
-    let mut init = starts(m, obj, &start, opt, runs, ap.as_ref())?;
+    let (mut init, start_reads) = starts(m, obj, &start, opt, runs, ap.as_ref())?;
+    setup += start_reads;
     // 2-opt and Or-opt runs after the first start from randomised starts: from one start every
     // run would reach the same local optimum.
     let varied = method != Method::Ils && !matches!(start, Start::Given(_));
@@ -380,7 +398,8 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let big = c.len() as u64;
     // Under an evaluation budget ILS's runs split it evenly; the dives may take up to
     // `DIVE_SHARE` of a run's share (as of its time under a deadline), the kicks the rest.
-    let run_budget = if method == Method::Ils { opt.evaluations.map(|e| e / runs as u64) } else { None };
+    // What the set-up read is spent first.
+    let run_budget = if method == Method::Ils { opt.evaluations.map(|e| e.saturating_sub(setup) / runs as u64) } else { None };
     let one = |r: usize, order: Vec<u32>| -> Option<(f64, Vec<u32>, u64, bool)> {
         // A run that would start after the target was reached has nothing to add: it is
         // left out rather than counted with its unsearched start.
@@ -453,7 +472,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         // runs on any number of threads), until the budget is spent. Runs the deadline cut
         // short are left out (the first run stays), and only the best run so far keeps its
         // path: a long multi-start on a small instance makes millions of runs.
-        let mut spent = results.iter().map(|r| r.2 * big).sum::<u64>();
+        let mut spent = setup + results.iter().map(|r| r.2 * big).sum::<u64>();
         let mut best = 0;
         while !opt.stop.done() && budget.is_none_or(|e| spent + started_at(launched) < e) {
             let more: Vec<_> = (launched..launched + MULTI_BATCH)
@@ -482,7 +501,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
     res.runs = Some(RunStats::of(&costs));
     res.run_costs = costs;
-    res.evaluations = results.iter().map(|r| r.2).sum::<u64>() * big + started_at(launched);
+    res.evaluations = setup + results.iter().map(|r| r.2).sum::<u64>() * big + started_at(launched);
     res.interrupted = opt.stop.interrupted();
     if let Some(o) = optimum {
         res.optimal = best.0 <= o + eps;
@@ -533,12 +552,14 @@ mod tests {
         let (mut ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8).unwrap();
         ap.patched = (0..n as u32).collect();
         let cost = |p: &[u32]| path::cost(&m, Objective::Path, p);
-        let timely = starts(&m, Objective::Path, &Start::Nn, &Options::default(), 2, Some(&ap)).unwrap();
+        let (timely, reads) = starts(&m, Objective::Path, &Start::Nn, &Options::default(), 2, Some(&ap)).unwrap();
         assert!(cost(&timely[0]) < cost(&ap.patched));
+        // 16 NN paths, half the matrix each.
+        assert_eq!(reads, 16 * 40 * 40 / 2);
         let late = Stop::new();
         late.interrupt();
         let got = starts(&m, Objective::Path, &Start::Nn, &Options { stop: late, ..Options::default() }, 3, Some(&ap)).unwrap();
-        assert_eq!(got, vec![ap.patched.clone(); 3]);
+        assert_eq!(got, (vec![ap.patched.clone(); 3], 0));
     }
 
     /// The improvement threshold is 1e-9 of the largest magnitude, negative entries too.

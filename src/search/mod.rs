@@ -160,9 +160,11 @@ pub struct Options {
     /// Kicks per ILS run (0: the local search from the start alone); with neither it nor a
     /// time limit a run kicks for [`ils::DEFAULT_SECONDS`].
     pub iterations: Option<u64>,
-    /// An effort budget in arc lookups (default none; `compare --evaluations`): 2opt and oropt
-    /// without `runs` start runs, in batches of a fixed size, until they have spent it; ILS's
-    /// runs split it, each run's dives and kicks stopping at its share.
+    /// An effort budget in arc lookups (default none; `compare --evaluations`). The set-up's
+    /// reads (assignment problem, patching, candidate lists, NN starts) come out of it first;
+    /// then 2opt and oropt without `runs` start runs, in batches of a fixed size, until they
+    /// have spent it, and ILS's runs split the rest, each run's dives and kicks stopping at its
+    /// share.
     pub evaluations: Option<u64>,
     /// ILS: every run stops once one has a path at or below this cost (default none).
     pub target: Option<f64>,
@@ -291,7 +293,8 @@ pub struct SearchResult {
     /// Q-Q points `(normal quantile, standardised cost)` of the kept samples (sample).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub qq: Option<Vec<(f64, f64)>>,
-    /// Arc-cost lookups spent (approximate), for equal-effort comparisons.
+    /// Arc-cost lookups spent (approximate), for equal-effort comparisons; the improvement
+    /// methods' include their set-up (assignment problem, patching, candidate lists, starts).
     pub evaluations: u64,
     /// Set when the search stopped early (time limit or interrupt).
     pub interrupted: bool,

@@ -23,7 +23,13 @@ pub fn patched_order(m: &CostMatrix, obj: Objective) -> Option<Vec<u32>> {
 /// the byte-index matrix where there is one: at 4,097 points its random reads of 8-byte
 /// entries (134 MB) took 0.2-0.3 s, enough to carry a 1 s run past its deadline.
 pub fn patch<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> Vec<u32> {
+    patch_counted(n, obj, w, ap).0
+}
+
+/// [`patch`], with the arc-cost reads it made.
+pub fn patch_counted<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> (Vec<u32>, u64) {
     let big = w.len();
+    let reads = std::cell::Cell::new(big as u64);
     let mut succ = ap.successors();
     let cyc = cycles(&succ);
     let mut comp = vec![0usize; big];
@@ -45,6 +51,7 @@ pub fn patch<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> Ve
     // Lowers best[b] to the cheapest exchange with any of `partners`.
     let relax = |best: &mut (f64, usize), succ: &[usize], arc: &[f64], b: usize, partners: &mut dyn Iterator<Item = usize>| {
         for a in partners {
+            reads.set(reads.get() + 2);
             let d = gain(succ, arc, a, b);
             if d < best.0 {
                 *best = (d, a);
@@ -62,6 +69,7 @@ pub fn patch<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> Ve
         let (a2, b2) = (succ[a], succ[b]);
         succ[a] = b2;
         succ[b] = a2;
+        reads.set(reads.get() + 2);
         arc[a] = w.c(a, b2);
         arc[b] = w.c(b, a2);
         let joined = cyc[comp[b]].clone();
@@ -80,5 +88,5 @@ pub fn patch<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> Ve
             }
         }
     }
-    crate::path::from_successors(&succ, n, obj)
+    (crate::path::from_successors(&succ, n, obj), reads.get())
 }
