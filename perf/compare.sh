@@ -51,7 +51,7 @@ done
 {
   echo "# Recorded run $(basename "$out")"
   echo
-  echo "- command: \`perf/compare.sh --instances $instances --budgets $budgets --evaluations $evaluations --methods $methods --seed $seed\`"
+  echo "- command: \`perf/compare.sh --instances $instances --budgets ${budgets:-\"\"} --evaluations $evaluations --methods $methods --seed $seed\`"
   echo "- commit: $commit"
   echo "- rustc: $(rustc --version)"
   echo "- CPU: $(machine)"
