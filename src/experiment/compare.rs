@@ -60,16 +60,15 @@ pub struct Row {
     /// Best order.
     #[serde(skip)]
     pub path: Vec<u32>,
-    /// Every run's cost.
-    #[serde(skip)]
-    pub costs: Vec<f64>,
 }
 
 impl Row {
     /// The unscored row of a search result (Z statistics filled by [`score`]).
     pub fn of(method: &str, r: &search::SearchResult) -> Row {
-        let costs = if r.run_costs.is_empty() { vec![r.cost] } else { r.run_costs.clone() };
-        let stats = r.runs.clone().unwrap_or_else(|| RunStats::of(&costs));
+        let stats = r
+            .runs
+            .clone()
+            .unwrap_or_else(|| RunStats::of(if r.run_costs.is_empty() { std::slice::from_ref(&r.cost) } else { &r.run_costs }));
         Row {
             method: method.to_string(),
             count: stats.count,
@@ -85,7 +84,6 @@ impl Row {
             seconds: r.seconds,
             evaluations: r.evaluations,
             path: r.path.clone(),
-            costs,
         }
     }
 }
