@@ -361,6 +361,10 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         .as_ref()
         .filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX)
         .map(|a| super::dive::Candidates::new(n, obj, &a.w, &a.sol, &init[0], DIVE_K));
+    // Its graph reads every row and every column once.
+    if dive.is_some() {
+        setup += 2 * (c.len() as u64).pow(2);
+    }
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
     let moves = match method {
