@@ -5,8 +5,9 @@
 
 use super::local::{local_search, MoveSet};
 use super::neighbours::Neighbours;
+use super::run_log::RunLog;
 use super::tour::Tour;
-use super::{ils, nearest, sample, Method, Options, RunStats, SearchResult, Start, Stop};
+use super::{ils, nearest, sample, Method, Options, SearchResult, Start, Stop};
 use crate::bound::assignment::Assignment;
 use crate::error::Result;
 use crate::matrix::CostMatrix;
@@ -469,15 +470,25 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         }
         Some((path::cost(m, obj, &order), order, evals, stopped))
     };
-    let mut results: Vec<(f64, Vec<u32>, u64, bool)> = init.into_par_iter().enumerate().filter_map(|(r, o)| one(r, o)).collect();
-    let mut launched = results.len();
+    let first: Vec<(f64, Vec<u32>, u64, bool)> = init.into_par_iter().enumerate().filter_map(|(r, o)| one(r, o)).collect();
+    let mut launched = first.len();
+    // Only the best run keeps its path, and the log bounds what the costs take: a long
+    // multi-start on a small instance makes millions of runs.
+    let mut log = RunLog::default();
+    let mut spent = setup;
+    let mut best: Option<(f64, Vec<u32>)> = None;
+    for (cost, order, evals, _) in first {
+        spent += evals * big;
+        log.push(cost);
+        if best.as_ref().is_none_or(|b| cost < b.0) {
+            best = Some((cost, order));
+        }
+    }
+    let (mut best_cost, mut best_path) = best.expect("at least one run");
     if let Some(budget) = multi {
         // More runs, in batches of a fixed size (so that an evaluation budget gives the same
         // runs on any number of threads), until the budget is spent. Runs the deadline cut
-        // short are left out (the first run stays), and only the best run so far keeps its
-        // path: a long multi-start on a small instance makes millions of runs.
-        let mut spent = setup + results.iter().map(|r| r.2 * big).sum::<u64>();
-        let mut best = 0;
+        // short are left out (the first run stays), though what they read is counted.
         while !opt.stop.done() && budget.is_none_or(|e| spent + started_at(launched) < e) {
             let more: Vec<_> = (launched..launched + MULTI_BATCH)
                 .into_par_iter()
@@ -489,29 +500,24 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
                 if cut {
                     continue;
                 }
-                if cost < results[best].0 {
-                    results[best].1 = Vec::new();
-                    best = results.len();
-                    results.push((cost, order, evals, false));
-                } else {
-                    results.push((cost, Vec::new(), evals, false));
+                log.push(cost);
+                if cost < best_cost {
+                    (best_cost, best_path) = (cost, order);
                 }
             }
         }
     }
     pb.finish_and_clear();
-    let costs: Vec<f64> = results.iter().map(|r| r.0).collect();
-    let best = results.iter().min_by(|a, b| a.0.total_cmp(&b.0)).expect("at least one run");
-    let mut res = SearchResult::basic(method.name(), m, obj, best.0, best.1.clone(), t0.elapsed().as_secs_f64());
-    res.runs = Some(RunStats::of(&costs));
-    res.run_costs = costs;
-    res.evaluations = setup + results.iter().map(|r| r.2).sum::<u64>() * big + started_at(launched);
+    let mut res = SearchResult::basic(method.name(), m, obj, best_cost, best_path, t0.elapsed().as_secs_f64());
+    res.runs = Some(log.stats());
+    res.run_costs = log.into_kept();
+    res.evaluations = spent + started_at(launched);
     res.interrupted = opt.stop.interrupted();
     if let Some(o) = optimum {
-        res.optimal = best.0 <= o + eps;
+        res.optimal = best_cost <= o + eps;
         res.lower_bound = Some(o);
     }
-    res.target_reached = asked.map(|t| best.0 <= t + eps);
+    res.target_reached = asked.map(|t| best_cost <= t + eps);
     Ok(res)
 }
 

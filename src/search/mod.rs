@@ -8,7 +8,8 @@
 //!   [`three_blocks`] (the three-block reversal);
 //! * what the improvement methods share: [`tour`] (the search state), [`neighbours`]
 //!   (candidate lists), [`local`] (the move set and the descent), [`improve`] (their driver:
-//!   starts, lists and parallel runs); and [`dive`], [`patching`] (starts), [`stop`].
+//!   starts, lists and parallel runs); and [`dive`], [`patching`] (starts), [`stop`],
+//!   [`run_log`] (the runs' costs and statistics).
 //!
 //! [`run`] dispatches on [`Method`] and returns a [`SearchResult`] whose JSON form is what the
 //! CLI prints. Every parallel task derives its RNG from `(seed, task index)`, so the same seed
@@ -27,6 +28,7 @@ pub mod neighbours;
 pub mod or_opt;
 pub mod patching;
 pub mod point_exchange;
+pub mod run_log;
 pub mod sample;
 pub mod segment_exchange;
 pub mod stop;
@@ -218,10 +220,17 @@ pub struct RunStats {
 }
 
 impl RunStats {
-    /// From a list of costs.
+    /// From a list of costs. The mean is a compensated (Neumaier) sum: a plain one over
+    /// 650,000 equal costs came out below their minimum, with a standard deviation of 4e-11.
     pub fn of(costs: &[f64]) -> RunStats {
         let n = costs.len() as f64;
-        let mean = costs.iter().sum::<f64>() / n.max(1.0);
+        let (mut sum, mut lost) = (0.0f64, 0.0f64);
+        for &c in costs {
+            let t = sum + c;
+            lost += if sum.abs() >= c.abs() { (sum - t) + c } else { (c - t) + sum };
+            sum = t;
+        }
+        let mean = (sum + lost) / n.max(1.0);
         let var = if costs.len() > 1 { costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
         RunStats {
             count: costs.len() as u64,

@@ -5,7 +5,8 @@
 //! default), and the next point is drawn uniformly from it. Runs are parallel (rayon); run `r`
 //! draws from `task_rng(seed, r)`, so results do not depend on the thread count.
 
-use super::{task_rng, NnStarts, Options, RunStats, SearchResult, TieStats};
+use super::run_log::RunLog;
+use super::{task_rng, NnStarts, Options, SearchResult, TieStats};
 use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
@@ -95,15 +96,15 @@ pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64)
 
 /// Runs in batches until the deadline (equal-time comparisons): random starts, run `r` still
 /// drawing from `task_rng(seed, r)`; at least one batch completes.
-fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (RunLog, Vec<u32>, Vec<u64>) {
     let n = m.n();
     let batch = 4 * rayon::current_num_threads();
     let mut rng = task_rng(opt.seed ^ SALT, u64::MAX);
-    let (mut costs, mut best, mut hist): (Vec<f64>, Vec<u32>, Vec<u64>) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut costs, mut best, mut hist) = (RunLog::default(), Vec::new(), Vec::new());
     let mut best_cost = f64::INFINITY;
     loop {
         let starts: Vec<u32> = (0..batch).map(|_| rng.gen_range(0..n as u32)).collect();
-        let first = costs.len() as u64;
+        let first = costs.count();
         let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
             .par_iter()
             .enumerate()
@@ -151,7 +152,8 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         (None, Some(_)) => until_deadline(m, obj, opt),
         (k, _) => {
             let starts = start_points(n, k.unwrap_or(10), opt.nn_starts, opt.seed);
-            runs(m, obj, &starts, opt.tie_tol, opt.seed)
+            let (costs, order, hist) = runs(m, obj, &starts, opt.tie_tol, opt.seed);
+            (RunLog::of(&costs), order, hist)
         }
     };
     let best = path::cost(m, obj, &order);
@@ -163,9 +165,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
         steps,
         histogram: hist,
     });
-    r.runs = Some(RunStats::of(&costs));
-    r.distribution = Some(summarize(&costs, opt.bins));
-    r.evaluations = (costs.len() as u64) * (n as u64) * (n as u64) / 2;
-    r.run_costs = costs;
+    r.runs = Some(costs.stats());
+    // Of the kept runs: the first `KEPT_RUNS`, a sample of the rest.
+    r.distribution = Some(summarize(costs.kept(), opt.bins));
+    r.evaluations = costs.count() * (n as u64) * (n as u64) / 2;
+    r.run_costs = costs.into_kept();
     Ok(r)
 }
