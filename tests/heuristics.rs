@@ -260,10 +260,10 @@ fn local_search_multi_start_varies_its_runs() {
     }
 }
 
-/// Under an evaluation budget ILS's runs split it and stop at their share, dives included
-/// (6D N=3 energy: a tight bound, so the runs dive first, up to 70% of their share; 6D N=2
-/// time: a loose one, no dives): what they report is the budget, give or take the last kick's
-/// repair, on one thread as on two.
+/// Under an evaluation budget ILS's runs split what the set-up leaves of it and stop at their
+/// share, dives included (6D N=3 energy: a tight bound, so the runs dive first, up to 70% of
+/// their share; 6D N=2 time: a loose one, no dives): what they report is the budget, give or
+/// take the last kick's repair, on one thread as on two.
 #[test]
 fn ils_spends_its_evaluation_budget() {
     for (n, cost) in [(3, CostKind::Energy), (2, CostKind::Time)] {
@@ -274,7 +274,13 @@ fn ils_spends_its_evaluation_budget() {
             let opt = Options { runs: Some(2), evaluations: Some(e), seed: 3, ..Options::default() };
             pool.install(|| run(&m, Objective::Path, Method::Ils, &opt).unwrap())
         };
-        // Above the set-up's reads (6D N=3 energy: about 16 M).
+        // A budget the set-up spends (assignment problem, candidate lists, starts) leaves the
+        // runs their descent alone: 1 lookup or 10,000, the same runs, and more lookups
+        // reported than either.
+        let (tiny, small) = (go(1, 1), go(10_000, 1));
+        assert_eq!((tiny.cost, &tiny.path, tiny.evaluations), (small.cost, &small.path, small.evaluations), "{cost:?}");
+        assert!(tiny.evaluations > 10_000, "{cost:?}: {}", tiny.evaluations);
+        // Above the set-up's reads (6D N=3 energy: about 17 M).
         for e in [30_000_000, 70_000_000] {
             let r = go(e, 1);
             assert!(r.evaluations + 2 * big >= e && r.evaluations <= e + 2 * 200 * big, "{cost:?}: {} for {e}", r.evaluations);

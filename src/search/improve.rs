@@ -550,6 +550,27 @@ mod tests {
         }
     }
 
+    /// What the set-up reads is charged to the search: the assignment problem with patching
+    /// and lists, and the 16 NN paths of the start, before any move is counted.
+    #[test]
+    fn the_set_up_is_counted() {
+        use crate::matrix::MatrixMeta;
+        let n = 40;
+        let data = int_matrix(n, 50, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(6));
+        let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
+        let (ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8).unwrap();
+        let nn = 16 * (n as u64).pow(2) / 2;
+        for method in [Method::TwoOpt, Method::OrOpt] {
+            let r = solve(&m, Objective::Path, method, &Options { iterations: Some(0), ..Options::default() }).unwrap();
+            assert!(
+                r.evaluations >= ap.lookups + nn && ap.lookups > 4 * (n as u64 + 1).pow(2),
+                "{method:?}: {} against {}",
+                r.evaluations,
+                ap.lookups
+            );
+        }
+    }
+
     /// Out of time, the NN start is the patched tour (no NN paths), even a poor one; with
     /// time, the NN paths replace a poor one (here: patching's tour replaced by the identity
     /// order of a random matrix).
