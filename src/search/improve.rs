@@ -195,12 +195,6 @@ fn few_values(m: &CostMatrix, method: Method) -> bool {
     method == Method::Ils && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
 }
 
-/// Whether an instance with `few` values and assignment solution `ap` is a plateau instance
-/// (its bound loose), which completes its candidate lists by ties.
-fn plateau_lists(few: bool, ap: Option<&Ap>) -> bool {
-    few && ap.is_some_and(|a| !a.tight)
-}
-
 /// Largest loose-bound instance whose odd ILS runs start at random; above it every run starts
 /// from the better of NN and patching. At 4,097 nodes a random start needs seconds of local
 /// search to catch up (6D N=4 time, 2 threads, seeds 1-3: 2948.13, 2947.94, 2947.15 at 1 s
@@ -327,11 +321,12 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
+    let plateau = few && ap.as_ref().is_some_and(|a| !a.tight);
     // The set-up's arc-cost reads, which the runs share: the proof, the assignment problem
     // with patching, the candidate lists (one pass over the matrix each) and the starts.
-    let lists = if ap.is_some() { 0 } else { 1 } + if plateau_lists(few, ap.as_ref()) { 1 } else { 0 };
-    let mut setup = proof_reads + ap.as_ref().map_or(0, |a| a.lookups) + lists * (c.len() as u64).pow(2);
-    let plateau = plateau_lists(few, ap.as_ref());
+    let pass = (c.len() as u64).pow(2);
+    let lists = u64::from(ap.is_none()) + u64::from(plateau);
+    let mut setup = proof_reads + ap.as_ref().map_or(0, |a| a.lookups) + lists * pass;
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
     let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
@@ -364,7 +359,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
         .map(|a| super::dive::Candidates::new(n, obj, &a.w, &a.sol, &init[0], DIVE_K));
     // Its graph reads every row and every column once.
     if dive.is_some() {
-        setup += 2 * (c.len() as u64).pow(2);
+        setup += 2 * pass;
     }
     let probe = opt.start == Start::Auto && start == Start::Mixed;
     let eps = eps_for(m);
