@@ -18,9 +18,7 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-commit=$(commit_id)
-cargo build --release -q
-B=target/release/phasetsp
+build_release
 out=$(record_dir -bounds)
 csv="$out/bounds.csv"
 echo "instance,instance_id,objective,assignment,lagrangian,lagrangian_steps,seconds" > "$csv"

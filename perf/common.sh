@@ -6,6 +6,14 @@ commit_id() {
   echo "$(git rev-parse --short=12 HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
 }
 
+# Takes the commit (before the build), builds the release binary and sets `commit` and `B`
+# (the binary's path).
+build_release() {
+  commit=$(commit_id)
+  cargo build --release -q
+  B=target/release/phasetsp
+}
+
 # A new record folder perf/runs/<date>-<machine><suffix>, created; never an earlier one (a
 # counter is added instead). Prints its path.
 record_dir() {

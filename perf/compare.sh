@@ -22,9 +22,7 @@ while [ $# -gt 0 ]; do
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-commit=$(commit_id)
-cargo build --release -q
-B=target/release/phasetsp
+build_release
 out=$(record_dir -compare)
 csv="$out/rows.csv"
 echo "instance,budget,method,count,mean,min,max,sd,z,z_min,z_max,p_c,evaluations,seconds" > "$csv"

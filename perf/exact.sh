@@ -7,9 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 . perf/common.sh
 limit=${1:-60}
-commit=$(commit_id)
-cargo build --release -q
-B=target/release/phasetsp
+build_release
 out=$(record_dir -exact)
 csv="$out/raw.csv"
 echo "instance,node_bound,objective,n,cost,lower_bound,optimal,seconds,known_optimum" > "$csv"

@@ -22,9 +22,7 @@ while [ $# -gt 0 ]; do
 done
 [ -x perf/peers/.venv/bin/python ] || perf/peers/install.sh
 # The commit as built: taken before the build, so edits made during a long run do not show.
-commit=$(commit_id)
-cargo build --release -q
-B=target/release/phasetsp
+build_release
 PY=perf/peers/.venv/bin/python
 out=$(record_dir "")
 mkdir -p "$out/instances"

@@ -27,9 +27,7 @@ if [ -n "$bin" ]; then
   B=$bin
   commit="binary $bin ($("$B" --version))"
 else
-  commit=$(commit_id)
-  cargo build --release -q
-  B=target/release/phasetsp
+  build_release
 fi
 args=$(phase_args "$inst") || args="--tsplib tests/data/atsp/$inst.atsp"
 out=$(record_dir -ttt)
