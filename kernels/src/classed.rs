@@ -35,10 +35,21 @@ pub struct Classed {
 impl Classed {
     /// The same costs as `c` (dummy node included, if it has one); `None` when they take more
     /// than [`MAX_VALUES`] distinct values (compared bit for bit, so `0.0` and `-0.0` differ).
+    /// One pass on one thread; [`Classed::classify_rows`], [`Classed::join`] and
+    /// [`Classed::remap`] split the same work into blocks of rows for a caller's threads.
     pub fn new<C: ArcCost>(c: &C) -> Option<Classed> {
         let n = c.len();
+        let mut idx = vec![0; n * n];
+        let values = Self::classify_rows(c, 0, &mut idx)?;
+        Some(Self::from_parts(idx, values, n))
+    }
+
+    /// Classifies the whole rows of `c` that `out` holds, from row `first` on, as indices into
+    /// a table of their own distinct values, in order of first appearance (the table is
+    /// returned); `None` past [`MAX_VALUES`] values.
+    pub fn classify_rows<C: ArcCost>(c: &C, first: usize, out: &mut [u8]) -> Option<Vec<f64>> {
+        let n = c.len();
         let mut values: Vec<f64> = Vec::new();
-        let mut idx = Vec::with_capacity(n * n);
         let mut row = vec![0.0; n];
         // Value bits -> index + 1 (0: empty), open addressing at most a quarter full: a 4,097
         // node matrix (16.8 M entries) takes tens of milliseconds, not a linear search each.
@@ -46,12 +57,12 @@ impl Classed {
         let mask = slots.len() - 1;
         // Runs of equal entries are common: the last value is checked first.
         let (mut last_bits, mut last) = (f64::NAN.to_bits(), None::<u8>);
-        for i in 0..n {
-            c.row(i, &mut row);
-            for &v in &row {
+        for (r, dst) in out.chunks_exact_mut(n.max(1)).enumerate() {
+            c.row(first + r, &mut row);
+            for (&v, o) in row.iter().zip(dst) {
                 let b = v.to_bits();
                 if let Some(k) = last.filter(|_| b == last_bits) {
-                    idx.push(k);
+                    *o = k;
                     continue;
                 }
                 let mut h = (b.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
@@ -70,13 +81,52 @@ impl Classed {
                     }
                 };
                 (last_bits, last) = (b, Some(k));
-                idx.push(k);
+                *o = k;
             }
         }
+        Some(values)
+    }
+
+    /// Joins the tables of consecutive blocks of rows (in row order) into one, in order of
+    /// first appearance, the table one pass would make; with, per block, the map from its
+    /// indices to the joined table's. `None` past [`MAX_VALUES`] values.
+    pub fn join(tables: &[Vec<f64>]) -> Option<(Vec<f64>, Vec<[u8; MAX_VALUES]>)> {
+        let mut values: Vec<f64> = Vec::new();
+        let mut maps = Vec::with_capacity(tables.len());
+        for t in tables {
+            let mut map = [0u8; MAX_VALUES];
+            for (k, &v) in t.iter().enumerate() {
+                let at = match values.iter().position(|x| x.to_bits() == v.to_bits()) {
+                    Some(at) => at,
+                    None if values.len() == MAX_VALUES => return None,
+                    None => {
+                        values.push(v);
+                        values.len() - 1
+                    }
+                };
+                map[k] = at as u8;
+            }
+            maps.push(map);
+        }
+        Some((values, maps))
+    }
+
+    /// Rewrites a block's indices through its map from [`Classed::join`].
+    pub fn remap(out: &mut [u8], map: &[u8; MAX_VALUES]) {
+        if map.iter().enumerate().all(|(k, &m)| m as usize == k) {
+            return;
+        }
+        out.iter_mut().for_each(|o| *o = map[*o as usize]);
+    }
+
+    /// The matrix of `n x n` indices `idx` into `values` (at most [`MAX_VALUES`]).
+    pub fn from_parts(idx: Vec<u8>, values: Vec<f64>, n: usize) -> Classed {
+        assert!(values.len() <= MAX_VALUES && idx.len() == n * n, "{} values, {} indices for n = {n}", values.len(), idx.len());
         let mut table = Box::new([0.0; MAX_VALUES]);
         table[..values.len()].copy_from_slice(&values);
-        Some(Classed { idx, table, count: values.len(), n })
+        Classed { idx, table, count: values.len(), n }
     }
+
     /// The distinct values, in order of first appearance.
     pub fn values(&self) -> &[f64] {
         &self.table[..self.count]
@@ -120,5 +170,36 @@ mod tests {
         assert!(Classed::new(&crate::path_cost::Dense { c: &many, n }).is_none(), "{} values", n * n);
         let fits: Vec<f64> = (0..n * n).map(|k| (k % MAX_VALUES) as f64).collect();
         assert_eq!(Classed::new(&crate::path_cost::Dense { c: &fits, n }).unwrap().values().len(), MAX_VALUES);
+    }
+
+    /// Blocks of rows classified apart, joined and remapped, give the one-pass matrix exactly,
+    /// table order included; too many values across blocks refuse.
+    #[test]
+    fn blocks_join_to_the_one_pass_matrix() {
+        let n = 23;
+        let m: Vec<f64> = (0..n * n).map(|k| ((k * 7919) % 61) as f64 * 0.25).collect();
+        let d = WithDummy { c: &m, n };
+        let one = Classed::new(&d).unwrap();
+        let big = n + 1;
+        for rows in [1, 5, 7, big] {
+            let mut idx = vec![0; big * big];
+            let tables: Vec<Vec<f64>> =
+                idx.chunks_mut(rows * big).enumerate().map(|(b, out)| Classed::classify_rows(&d, b * rows, out).unwrap()).collect();
+            let (values, maps) = Classed::join(&tables).unwrap();
+            for (out, map) in idx.chunks_mut(rows * big).zip(&maps) {
+                Classed::remap(out, map);
+            }
+            let k = Classed::from_parts(idx, values, big);
+            assert_eq!(k.values(), one.values(), "{rows} rows per block");
+            assert_eq!(k.idx, one.idx, "{rows} rows per block");
+        }
+        // 200 values in each of two blocks, 400 in all.
+        let n = 20;
+        let many: Vec<f64> = (0..n * n).map(|k| k as f64).collect();
+        let d = crate::path_cost::Dense { c: &many, n };
+        let mut idx = vec![0; n * n];
+        let tables: Vec<Vec<f64>> =
+            idx.chunks_mut(10 * n).enumerate().map(|(b, out)| Classed::classify_rows(&d, b * 10, out).unwrap()).collect();
+        assert!(Classed::join(&tables).is_none());
     }
 }

@@ -15,6 +15,71 @@
 //! ```
 
 use phasetsp_kernels::nearest::{smallest_k, ColumnsK};
+use phasetsp_kernels::path_cost::ArcCost;
+
+/// The solvers' view of a square cost matrix: whole rows and single entries. A row-major slice
+/// ([`Flat`]) lends its rows; an arc cost read in place ([`NoLoops`]) writes them into a buffer,
+/// which spares the search a copy of the whole matrix (15,626 nodes: 1.95 GB).
+pub trait Rows: Sync {
+    /// Whether [`Rows::row`] borrows its rows (its buffer may then be empty).
+    const BORROWS: bool;
+    /// Row `i`: borrowed, or written into `buf` (`n` entries).
+    fn row<'a>(&'a self, i: usize, buf: &'a mut [f64]) -> &'a [f64];
+    /// Entry `(i, j)`.
+    fn at(&self, i: usize, j: usize) -> f64;
+}
+
+/// A row-major `n x n` slice.
+#[derive(Clone, Copy, Debug)]
+pub struct Flat<'a> {
+    /// Row-major costs, `n * n` entries.
+    pub c: &'a [f64],
+    /// Number of rows and columns.
+    pub n: usize,
+}
+
+impl Rows for Flat<'_> {
+    const BORROWS: bool = true;
+    #[inline]
+    fn row<'a>(&'a self, i: usize, _: &'a mut [f64]) -> &'a [f64] {
+        &self.c[i * self.n..(i + 1) * self.n]
+    }
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.c[i * self.n + j]
+    }
+}
+
+/// The tour matrix of an arc cost, read in place: its costs with the diagonal forbidden
+/// (`+inf`), the same entries as [`crate::bound::tour_matrix`]'s copy.
+#[derive(Clone, Copy, Debug)]
+pub struct NoLoops<'a, C> {
+    /// The costs (an open path's dummy node included).
+    pub c: &'a C,
+}
+
+impl<C: ArcCost> Rows for NoLoops<'_, C> {
+    const BORROWS: bool = false;
+    #[inline]
+    fn row<'a>(&'a self, i: usize, buf: &'a mut [f64]) -> &'a [f64] {
+        self.c.row(i, buf);
+        buf[i] = f64::INFINITY;
+        buf
+    }
+    #[inline]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        if i == j {
+            f64::INFINITY
+        } else {
+            self.c.c(i, j)
+        }
+    }
+}
+
+/// A row buffer for `R`: `n` entries, or none where it lends its rows.
+fn row_buf<R: Rows>(n: usize) -> Vec<f64> {
+    vec![0.0; if R::BORROWS { 0 } else { n }]
+}
 
 /// A solved assignment with its dual potentials.
 #[derive(Clone, Debug)]
@@ -42,6 +107,12 @@ impl Assignment {
 
     /// [`Assignment::solve`], giving up (`None`) once `stop` fires.
     pub fn solve_within(n: usize, c: &[f64], stop: &crate::search::Stop) -> Option<Assignment> {
+        Self::solve_rows_within(n, &Flat { c, n }, stop)
+    }
+
+    /// [`Assignment::solve_within`] on any [`Rows`].
+    pub fn solve_rows_within<R: Rows>(n: usize, c: &R, stop: &crate::search::Stop) -> Option<Assignment> {
+        let mut buf = row_buf::<R>(n);
         let mut a = Assignment {
             n,
             u: vec![0.0; n + 1],
@@ -58,15 +129,15 @@ impl Assignment {
         // Jonker-Volgenant start): most rows are matched before any augmenting path is searched.
         // A constant row or column (the dummy node of an open path: zeros) would make every
         // reduction zero, so it is left out of them and gets the largest feasible dual last.
-        let flat_row: Vec<bool> = (0..n).map(|i| constant(c[i * n..(i + 1) * n].iter().copied())).collect();
-        let flat_col: Vec<bool> = (0..n).map(|j| constant((0..n).map(|i| c[i * n + j]))).collect();
+        let flat_row: Vec<bool> = (0..n).map(|i| constant(c.row(i, &mut buf).iter().copied())).collect();
+        let flat_col: Vec<bool> = (0..n).map(|j| constant((0..n).map(|i| c.at(i, j)))).collect();
         for j in (0..n).filter(|&j| !flat_col[j]) {
-            let v = (0..n).filter(|&i| !flat_row[i]).map(|i| c[i * n + j]).fold(f64::INFINITY, f64::min);
+            let v = (0..n).filter(|&i| !flat_row[i]).map(|i| c.at(i, j)).fold(f64::INFINITY, f64::min);
             a.v[j + 1] = if v.is_finite() { v } else { 0.0 };
         }
         let mut free = Vec::new();
         for i in 1..=n {
-            let row = &c[(i - 1) * n..i * n];
+            let row = c.row(i - 1, &mut buf);
             let (mut best, mut at) = (f64::INFINITY, 0);
             for j in (1..=n).filter(|&j| !flat_col[j - 1]) {
                 let r = row[j - 1] - a.v[j];
@@ -85,13 +156,13 @@ impl Assignment {
         }
         for j in (0..n).filter(|&j| flat_col[j]) {
             a.lookups += n as u64;
-            a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
+            a.v[j + 1] = (0..n).map(|i| c.at(i, j) - a.u[i + 1]).fold(f64::INFINITY, f64::min);
             if !a.v[j + 1].is_finite() {
                 return None;
             }
         }
         for (k, i) in free.into_iter().enumerate() {
-            if (k % 16 == 15 && stop.done()) || !a.augment(i, c) {
+            if (k % 16 == 15 && stop.done()) || !a.augment(i, c, &mut buf) {
                 return None;
             }
         }
@@ -106,6 +177,11 @@ impl Assignment {
     /// points of a 6D grid in 0.25-0.4 s rather than 1-2 s. `None` when `stop` fires first
     /// or no assignment exists.
     pub fn solve_sparse_within(n: usize, c: &[f64], k: usize, stop: &crate::search::Stop) -> Option<Assignment> {
+        Self::solve_sparse_rows_within(n, &Flat { c, n }, k, stop)
+    }
+
+    /// [`Assignment::solve_sparse_within`] on any [`Rows`].
+    pub fn solve_sparse_rows_within<R: Rows>(n: usize, c: &R, k: usize, stop: &crate::search::Stop) -> Option<Assignment> {
         use rayon::prelude::*;
         let k = k.clamp(1, n);
         // One pass over the rows, parallel over blocks of them, each row read from memory once
@@ -116,11 +192,21 @@ impl Assignment {
         // zeros) are left out of the reductions, which they would make all zero.
         let all = crate::matrix::row_blocks::fold_row_blocks(
             n,
-            || RowPass::new(n, k),
-            |pass, i| pass.add(i, &c[i * n..(i + 1) * n]),
-            RowPass::merge,
+            || (RowPass::new(n, k), row_buf::<R>(n)),
+            // Past the stop the rest of the rows are skipped (at 15,626 nodes the pass takes
+            // 0.5-0.8 s).
+            |(pass, buf), i| {
+                if !stop.done() {
+                    pass.add(i, c.row(i, buf));
+                }
+            },
+            |a, b| a.0.merge(b.0),
         );
-        let RowPass { mut rows, scale, cols, lo, hi, .. } = all;
+        if stop.done() {
+            return None;
+        }
+        let RowPass { mut rows, scale, cols, lo, hi, .. } = all.0;
+        let mut buf = row_buf::<R>(n);
         let tol = 1e-12 * scale.max(1e-300);
         let mut col_red = vec![f64::INFINITY; n];
         let mut flat_col = vec![true; n];
@@ -178,7 +264,7 @@ impl Assignment {
         }
         for j in (0..n).filter(|&j| flat_col[j]) {
             a.lookups += n as u64;
-            a.v[j + 1] = (0..n).map(|i| c[i * n + j] - a.u[i + 1]).fold(f64::INFINITY, f64::min);
+            a.v[j + 1] = (0..n).map(|i| c.at(i, j) - a.u[i + 1]).fold(f64::INFINITY, f64::min);
         }
         // Every arc of the lists has a reduced cost >= 0 now except, possibly, those of rows
         // whose only arcs go to constant columns; lowering u fixes that.
@@ -200,7 +286,7 @@ impl Assignment {
                 }
                 // No augmenting path over the listed arcs: one over all arcs (the check below
                 // repairs what arcs outside the lists do to the potentials).
-                if !a.augment_sparse(i, &rows, &mut sp) && !a.augment(i, c) {
+                if !a.augment_sparse(i, &rows, &mut sp) && !a.augment(i, c, &mut buf) {
                     return None;
                 }
             }
@@ -214,12 +300,15 @@ impl Assignment {
             let succ = a.successors();
             let below: Vec<(Vec<(u32, f64)>, bool)> = (0..n)
                 .into_par_iter()
-                .map(|i| {
-                    let ui = u[i + 1];
-                    let row = &c[i * n..(i + 1) * n];
-                    let neg = row.iter().enumerate().filter(|&(j, &x)| x - ui - v[j + 1] < -tol).map(|(j, &x)| (j as u32, x)).collect();
-                    (neg, row[succ[i]] - ui - v[succ[i] + 1] > tol)
-                })
+                .map_init(
+                    || row_buf::<R>(n),
+                    |buf, i| {
+                        let ui = u[i + 1];
+                        let row = c.row(i, buf);
+                        let neg = row.iter().enumerate().filter(|&(j, &x)| x - ui - v[j + 1] < -tol).map(|(j, &x)| (j as u32, x)).collect();
+                        (neg, row[succ[i]] - ui - v[succ[i] + 1] > tol)
+                    },
+                )
                 .collect();
             if below.iter().all(|(neg, slack)| neg.is_empty() && !slack) {
                 return Some(a);
@@ -242,7 +331,7 @@ impl Assignment {
         }
         // Rounding keeps some reduced cost below zero: the dense solver decides.
         let spent = a.lookups;
-        Self::solve_within(n, c, stop).map(|mut d| {
+        Self::solve_rows_within(n, c, stop).map(|mut d| {
             d.lookups += spent;
             d
         })
@@ -325,7 +414,7 @@ impl Assignment {
     /// Shortest augmenting path from free row `i` (1-based) under the current potentials:
     /// Dijkstra over the columns not yet reached (a shrinking list), the potentials updated once
     /// at the end from the final distances rather than at every step.
-    fn augment(&mut self, i: usize, c: &[f64]) -> bool {
+    fn augment<R: Rows>(&mut self, i: usize, c: &R, buf: &mut [f64]) -> bool {
         let n = self.n;
         self.p[0] = i;
         let mut todo = std::mem::take(&mut self.todo);
@@ -337,7 +426,7 @@ impl Assignment {
         let (mut j0, mut dist) = (0, 0.0);
         let found = loop {
             let i0 = self.p[j0];
-            let row = &c[(i0 - 1) * n..i0 * n];
+            let row = c.row(i0 - 1, buf);
             // The arc into j0 is tight, so a column's distance through row i0 is dist + its
             // reduced cost from i0.
             let base = dist - self.u[i0];
@@ -377,7 +466,7 @@ impl Assignment {
     pub fn forbid(&mut self, r: usize, s: usize, c: &[f64]) -> bool {
         debug_assert_eq!(self.p[s + 1], r + 1);
         self.p[s + 1] = 0;
-        self.augment(r + 1, c)
+        self.augment(r + 1, &Flat { c, n: self.n }, &mut [])
     }
 
     /// Arc-cost reads of the solve and re-solves so far (the sparse solver's listed arcs
@@ -409,7 +498,12 @@ impl Assignment {
 
     /// Total cost of the assignment in `c`.
     pub fn cost(&self, c: &[f64]) -> f64 {
-        (1..=self.n).map(|j| c[(self.p[j] - 1) * self.n + j - 1]).sum()
+        self.cost_in(&Flat { c, n: self.n })
+    }
+
+    /// The same in any [`Rows`].
+    pub fn cost_in<R: Rows>(&self, c: &R) -> f64 {
+        (1..=self.n).map(|j| c.at(self.p[j] - 1, j - 1)).sum()
     }
 }
 
@@ -579,6 +673,36 @@ mod tests {
                     _ => panic!("n {n} k {k}: one solver found an assignment, the other not"),
                 }
             }
+        }
+    }
+
+    /// Read in place through [`NoLoops`] (an open path's costs with the dummy, as f64s or as
+    /// byte indices), both solvers give what they give on the tour matrix's copy: the same
+    /// assignment, duals and reads.
+    #[test]
+    fn in_place_reads_solve_as_the_copy() {
+        use phasetsp_kernels::classed::Classed;
+        use phasetsp_kernels::path_cost::WithDummy;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let stop = crate::search::Stop::new();
+        for n in [3, 17, 40] {
+            let m: Vec<f64> = (0..n * n).map(|x| if x / n == x % n { 0.0 } else { rng.gen_range(1..9) as f64 * 0.5 }).collect();
+            let cm = crate::matrix::CostMatrix::from_vec(n, m.clone(), crate::matrix::MatrixMeta::external("t")).unwrap();
+            let (big, w) = crate::bound::tour_matrix(&cm, crate::path::Objective::Path);
+            let d = WithDummy { c: &m, n };
+            let k = Classed::new(&d).unwrap();
+            let same = |a: &Assignment, b: &Assignment| {
+                assert_eq!(a.successors(), b.successors(), "n {n}");
+                assert_eq!(a.duals(), b.duals(), "n {n}");
+                assert_eq!(a.lookups(), b.lookups(), "n {n}");
+            };
+            let dense = Assignment::solve(big, &w).unwrap();
+            same(&dense, &Assignment::solve_rows_within(big, &NoLoops { c: &d }, &stop).unwrap());
+            same(&dense, &Assignment::solve_rows_within(big, &NoLoops { c: &k }, &stop).unwrap());
+            let sparse = Assignment::solve_sparse_within(big, &w, 3, &stop).unwrap();
+            same(&sparse, &Assignment::solve_sparse_rows_within(big, &NoLoops { c: &d }, 3, &stop).unwrap());
+            same(&sparse, &Assignment::solve_sparse_rows_within(big, &NoLoops { c: &k }, 3, &stop).unwrap());
+            assert_eq!(sparse.cost(&w), sparse.cost_in(&NoLoops { c: &k }));
         }
     }
 

@@ -2,6 +2,7 @@
 
 pub mod axis_states;
 pub mod build;
+pub mod classed;
 pub mod cost_matrix;
 pub mod file;
 pub mod row_blocks;

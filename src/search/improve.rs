@@ -8,19 +8,20 @@ use super::neighbours::Neighbours;
 use super::run_log::RunLog;
 use super::tour::Tour;
 use super::{ils, nearest, sample, Method, Options, SearchResult, Start, Stop};
-use crate::bound::assignment::Assignment;
+use crate::bound::assignment::{Assignment, NoLoops};
 use crate::error::Result;
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
-use phasetsp_kernels::classed::Classed;
 use phasetsp_kernels::path_cost::{ArcCost, Dense, WithDummy};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Largest instance on which the assignment problem is solved for candidate lists and the
-/// patching start (its matrix copy takes 8 n^2 bytes: 134 MB at 4,096 points).
-pub const AP_MAX: usize = 8192;
+/// patching start. Above `AP_SPARSE_MIN` nodes it reads the costs in place (no copy), and it
+/// pays there too: 6D N=5 time (15,626 nodes), 2 threads, seed 1, 10 s: 9804.6 against 9866.5
+/// from nearest neighbour with plain lists (the solve 1.3 s, patching 0.9 s more).
+pub const AP_MAX: usize = 1 << 16;
 
 /// Largest instance whose ILS runs start from branch-and-bound dives (tuned on 730 points; the
 /// candidate graph is built in O(n^2)).
@@ -79,7 +80,7 @@ pub fn eps_for(m: &CostMatrix) -> f64 {
 /// Runs 2-opt, Or-opt or ILS on `m` (for open paths through the dummy node).
 ///
 /// Where the costs take at most 256 distinct values (time on rectangular grids) the search
-/// reads them as byte indices ([`Classed`]): the same values bit for bit, and the same results,
+/// reads them as byte indices ([`Classed`](phasetsp_kernels::classed::Classed)): the same values bit for bit, and the same results,
 /// from a matrix an eighth the size (one thread, the same kicks, alternating runs: 6D N=3 time
 /// 200,000 kicks in 3.2-4.1 s against 3.7-4.4 s; 6D N=4 time 30,000 in 4.6-4.8 s against
 /// 6.2-6.6 s).
@@ -91,8 +92,8 @@ pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> R
     let room = crate::error::check_memory("", (m.n() as u128 + 1).pow(2), opt.max_memory).is_ok();
     let classed = match obj {
         _ if !room => None,
-        Objective::Path => Classed::new(&dummy),
-        Objective::Tour => Classed::new(&dense),
+        Objective::Path => crate::matrix::classed::build(&dummy),
+        Objective::Tour => crate::matrix::classed::build(&dense),
     };
     match (obj, classed) {
         (_, Some(k)) => solve_with(m, &k, obj, method, opt, t0),
@@ -103,8 +104,10 @@ pub fn solve(m: &CostMatrix, obj: Objective, method: Method, opt: &Options) -> R
 
 /// The assignment problem's solution, patched into a tour, and whether the bound is tight.
 struct Ap {
-    /// The tour matrix (the dummy node added for open paths).
-    w: Vec<f64>,
+    /// The tour matrix (the dummy node added for open paths), copied where the dense solver
+    /// runs (up to `AP_SPARSE_MIN` nodes): the dives read it. Above, the sparse solver reads
+    /// the costs in place (at 15,626 nodes the copy took 1.4-2.8 s and 1.95 GB).
+    w: Option<Vec<f64>>,
     /// Its solved assignment.
     sol: Assignment,
     /// The patched tour.
@@ -134,29 +137,29 @@ impl Ap {
     /// per node by reduced cost, and where the bound is loose `LOOSE_EXTRA` by plain cost too
     /// (on one thread those only when needed).
     fn solve<C: ArcCost>(m: &CostMatrix, obj: Objective, stop: &Stop, c: &C, k: usize) -> Option<(Ap, Neighbours)> {
-        let (big, w) = crate::bound::tour_matrix(m, obj);
-        let sol = if big > AP_SPARSE_MIN {
-            Assignment::solve_sparse_within(big, &w, AP_SPARSE_K, stop)?
+        // The sparse solver reads the costs in place; the dense one, and the dives, a copy.
+        let big = c.len();
+        let (sol, w) = if big > AP_SPARSE_MIN {
+            (Assignment::solve_sparse_rows_within(big, &NoLoops { c }, AP_SPARSE_K, stop), None)
         } else {
-            Assignment::solve_within(big, &w, stop)?
+            let (big, w) = crate::bound::tour_matrix(m, obj);
+            (Assignment::solve_within(big, &w, stop), Some(w))
         };
+        let sol = sol?;
         let spare = rayon::current_num_threads() > 1;
         let ((patched, patch_reads), (reduced, plain)) = rayon::join(
             // Patching reads the byte-index matrix where there is one (6D N=4 time, one
             // thread: 0.17-0.29 s against 0.34-0.41 s on the 8-byte tour matrix).
-            || {
-                if C::ENTRY_BYTES < 8 {
-                    super::patching::patch_counted(m.n(), obj, c, &sol)
-                } else {
-                    super::patching::patch_counted(m.n(), obj, &Dense { c: &w, n: big }, &sol)
-                }
+            || match &w {
+                Some(w) if C::ENTRY_BYTES == 8 => super::patching::patch_counted(m.n(), obj, &Dense { c: w, n: big }, &sol),
+                _ => super::patching::patch_counted(m.n(), obj, c, &sol),
             },
             || {
                 let (u, v) = sol.duals();
                 (Neighbours::reduced(c, k, &u, &v), spare.then(|| Neighbours::new(c, LOOSE_EXTRA)))
             },
         );
-        let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost(&w).max(0.0);
+        let tight = path::cost(m, obj, &patched) <= TIGHT * sol.cost_in(&NoLoops { c }).max(0.0);
         // Every candidate list reads the whole matrix once.
         let lists = if tight { 1 } else { 2 };
         let lookups = sol.lookups() + patch_reads + lists * (c.len() as u64).pow(2);
@@ -252,15 +255,20 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
                 None => m.n(),
             }
             .clamp(1, m.n());
-            let nn = nearest::best_start(m, obj, opt, k);
+            // Under a deadline the paths stop at `NN_SHARE` of the time left (one wave at least).
+            let (nn, made) = nearest::best_start_within(m, obj, opt, k, &opt.stop.share(NN_SHARE));
             let best = match ap {
                 Some(a) if path::cost(m, obj, &a.patched) < path::cost(m, obj, &nn) => a.patched.clone(),
                 _ => nn,
             };
-            (vec![best; runs], k as u64 * (m.n() as u64).pow(2) / 2)
+            (vec![best; runs], made as u64 * (m.n() as u64).pow(2) / 2)
         }
     })
 }
+
+/// Share of the time left that the improvement methods' nearest-neighbour starts may take
+/// (their first wave, one path per thread, always runs).
+pub const NN_SHARE: f64 = 0.3;
 
 /// Runs per batch of multi-start 2-opt and Or-opt ([`multi_start`]).
 pub const MULTI_BATCH: usize = 8;
@@ -314,9 +322,9 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let few = few_values(m, method);
     let k = if few { PLATEAU_K } else { neighbour_k(c.len()) };
     let share = if c.len() > AP_SPARSE_MIN { 0.8 } else { 0.6 };
-    // Its tour matrix is a copy of the whole matrix: an optimisation, left out where it does
-    // not fit.
-    let ap_fits = crate::matrix::build::check_copies("", c.len(), 1, opt.max_memory).is_ok();
+    // The dense solver's tour matrix is a copy of the whole matrix: an optimisation, left out
+    // where it does not fit (the sparse solver reads the costs in place).
+    let ap_fits = c.len() > AP_SPARSE_MIN || crate::matrix::build::check_copies("", c.len(), 1, opt.max_memory).is_ok();
     let (ap, nb) = match if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
@@ -356,7 +364,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     let dive = ap
         .as_ref()
         .filter(|a| a.tight && method == Method::Ils && opt.start == Start::Auto && c.len() <= DIVE_MAX)
-        .map(|a| super::dive::Candidates::new(n, obj, &a.w, &a.sol, &init[0], DIVE_K));
+        .and_then(|a| Some(super::dive::Candidates::new(n, obj, a.w.as_ref()?, &a.sol, &init[0], DIVE_K)));
     // Its graph reads every row and every column once.
     if dive.is_some() {
         setup += 2 * pass;
@@ -520,6 +528,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
 mod tests {
     use super::*;
     use crate::search::testing::int_matrix;
+    use phasetsp_kernels::classed::Classed;
     use rand::SeedableRng;
 
     /// The byte-index matrix gives the same search as the f64 one, path and cost bit for bit,

@@ -66,11 +66,16 @@ pub fn start_points(n: usize, runs: usize, rule: NnStarts, seed: u64) -> Vec<u32
 
 /// Runs of nearest neighbour: `(costs, best order, tie histogram)`.
 pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+    runs_numbered(m, obj, starts, 0, tol, seed)
+}
+
+/// [`runs`] for runs numbered from `first` (run `first + r` starts at `starts[r]`).
+fn runs_numbered(m: &CostMatrix, obj: Objective, starts: &[u32], first: usize, tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
     let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
         .par_iter()
         .enumerate()
         .map(|(r, &s)| {
-            let mut rng = task_rng(seed ^ SALT, r as u64);
+            let mut rng = task_rng(seed ^ SALT, (first + r) as u64);
             let mut hist = Vec::new();
             let order = run_from(m, s, tol, &mut rng, &mut hist);
             (path::cost(m, obj, &order), order, hist)
@@ -137,10 +142,36 @@ fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (RunLog, Vec
 /// The best pure nearest-neighbour order (no tie randomisation) over `k` starts spread evenly
 /// over the points (all of them when `k >= n`): a start of the improvement methods.
 pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options, k: usize) -> Vec<u32> {
+    best_start_within(m, obj, opt, k, &super::Stop::new()).0
+}
+
+/// [`best_start`], with the number of paths made: under a deadline the starts run in waves
+/// of the thread count, and none starts once `stop` has fired (the first always runs). The
+/// paths made are those of [`best_start`]'s first starts. At 15,625 points one path reads
+/// 1 GB of costs, 0.25 s: 16 of them took 4 s of a 2 s budget.
+pub fn best_start_within(m: &CostMatrix, obj: Objective, opt: &Options, k: usize, stop: &super::Stop) -> (Vec<u32>, usize) {
     let n = m.n();
     let k = k.clamp(1, n);
     let starts: Vec<u32> = (0..k).map(|i| (i * n / k) as u32).collect();
-    runs(m, obj, &starts, 0.0, opt.seed).1
+    if stop.deadline().is_none() {
+        return (runs(m, obj, &starts, 0.0, opt.seed).1, k);
+    }
+    let wave = rayon::current_num_threads().max(1);
+    let mut best: Option<(f64, Vec<u32>)> = None;
+    let mut made = 0;
+    for chunk in starts.chunks(wave) {
+        if made > 0 && stop.done() {
+            break;
+        }
+        let (_, order, _) = runs_numbered(m, obj, chunk, made, 0.0, opt.seed);
+        let cost = path::cost(m, obj, &order);
+        // Strictly lower only: among equal costs the first start's path, as in one wave.
+        if best.as_ref().is_none_or(|(b, _)| cost < *b) {
+            best = Some((cost, order));
+        }
+        made += chunk.len();
+    }
+    (best.map(|b| b.1).unwrap_or_default(), made)
 }
 
 /// Multi-start nearest neighbour with tie statistics.
@@ -171,4 +202,39 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     r.evaluations = costs.count() * (n as u64) * (n as u64) / 2;
     r.run_costs = costs.into_kept();
     Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matrix::MatrixMeta;
+    use crate::search::testing::int_matrix;
+    use rand::SeedableRng;
+
+    /// Without a deadline every start runs, as in `best_start`; under one the starts run in
+    /// waves of the thread count, a fired stop leaves the first wave only (with the path the
+    /// same starts make in one batch), and a distant deadline all of them.
+    #[test]
+    fn starts_under_a_deadline_run_in_waves() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(4);
+        let n = 30;
+        // Costs 1-3: many exact ties, so the runs' random tie breaks count.
+        let m = CostMatrix::from_vec(n, int_matrix(n, 4, &mut rng), MatrixMeta::external("t")).unwrap();
+        let opt = Options::default();
+        let k = 12;
+        let all = best_start(&m, Objective::Path, &opt, k);
+        let starts: Vec<u32> = (0..k).map(|i| (i * n / k) as u32).collect();
+        assert_eq!(all, runs(&m, Objective::Path, &starts, 0.0, opt.seed).1);
+        for threads in [1, 2, 5] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let far = crate::search::Stop::new().with_deadline(3600.0);
+                assert_eq!(best_start_within(&m, Objective::Path, &opt, k, &far), (all.clone(), k), "{threads} threads");
+                let gone = crate::search::Stop::new().with_deadline(0.0);
+                let (first, made) = best_start_within(&m, Objective::Path, &opt, k, &gone);
+                assert_eq!(made, threads, "{threads} threads");
+                assert_eq!(first, runs(&m, Objective::Path, &starts[..threads], 0.0, opt.seed).1, "{threads} threads");
+            });
+        }
+    }
 }

@@ -8,7 +8,6 @@ use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
 use crate::stats::Distribution;
-use phasetsp_kernels::classed::Classed;
 use phasetsp_kernels::path_cost::{path_cost_of, shuffle, tour_cost_of, ArcCost, Dense};
 use rand::seq::SliceRandom;
 use rand::RngCore;
@@ -55,7 +54,7 @@ pub fn solve(m: &CostMatrix, obj: Objective, opt: &Options) -> Result<SearchResu
     let dense = Dense { c: m.data(), n };
     let worth = total.saturating_mul(n as u64) >= BYTE_COPY_READS * (n as u64).pow(2);
     let room = crate::error::check_memory("", (n as u128).pow(2), opt.max_memory).is_ok();
-    let classed = if worth && room { Classed::new(&dense) } else { None };
+    let classed = if worth && room { crate::matrix::classed::build(&dense) } else { None };
     let parts = match &classed {
         Some(k) => sample_chunks(k, obj, opt, (lo, hi), chunks, &pb),
         None => sample_chunks(&dense, obj, opt, (lo, hi), chunks, &pb),
@@ -152,6 +151,7 @@ mod tests {
     use crate::cost::{CostKind, CostSpec, Model};
     use crate::matrix::build::build;
     use crate::space::{GridKind, Points};
+    use phasetsp_kernels::classed::Classed;
 
     /// Stopped before it starts (a budget the pilot used up), sampling still returns a path
     /// and a distribution: its first batch, each chunk cut at the first look at the clock.
