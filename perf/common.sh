@@ -31,6 +31,7 @@ phase_args() {
     6d3-energy) echo "--dim 6 --n 3 --cost energy" ;;
     6d4-time) echo "--dim 6 --n 4 --cost time" ;;
     6d4rand-time) echo "--dim 6 --n 4 --grid random --seed 1 --cost time" ;;
+    6d5-time) echo "--dim 6 --n 5 --cost time" ;;
     *) return 1 ;;
   esac
 }

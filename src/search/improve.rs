@@ -19,8 +19,10 @@ use std::time::Instant;
 
 /// Largest instance on which the assignment problem is solved for candidate lists and the
 /// patching start. Above `AP_SPARSE_MIN` nodes it reads the costs in place (no copy), and it
-/// pays there too: 6D N=5 time (15,626 nodes), 2 threads, seed 1, 10 s: 9804.6 against 9866.5
-/// from nearest neighbour with plain lists (the solve 1.3 s, patching 0.9 s more).
+/// pays there too: 6D N=5 time (15,626 nodes), 2 threads, seeds 1 and 2, 9804.1 and 9803.8 at
+/// 10 s against 9844.3 and 9850.1 from nearest neighbour with plain lists (30 s: 9794.1 and
+/// 9793.7 against 9801.0 and 9807.4), though the solve takes 1.3 s there and patching with the
+/// lists 2.2 s more.
 pub const AP_MAX: usize = 1 << 16;
 
 /// Largest instance whose ILS runs start from branch-and-bound dives (tuned on 730 points; the
