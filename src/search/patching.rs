@@ -104,3 +104,31 @@ fn outside(best: &mut [(f64, usize)], inmain: &[bool], f: impl Fn(usize, &mut (f
     }
     best.par_iter_mut().enumerate().filter(|(x, _)| !inmain[*x]).map(|(x, bx)| f(x, bx)).sum()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Past `PARALLEL_MIN` nodes the scan touches exactly the nodes outside the main cycle,
+    /// each once, and sums what they return, as the sequential scan does, on any thread count.
+    #[test]
+    fn the_parallel_scan_is_the_sequential_one() {
+        let n = PARALLEL_MIN + 37;
+        let inmain: Vec<bool> = (0..n).map(|x| x % 3 == 0).collect();
+        let f = |x: usize, b: &mut (f64, usize)| {
+            *b = (b.0.min(x as f64 * 0.5), x);
+            (x % 7) as u64
+        };
+        let mut want = vec![(f64::INFINITY, usize::MAX); n];
+        let mut sum = 0;
+        for x in (0..n).filter(|&x| !inmain[x]) {
+            sum += f(x, &mut want[x]);
+        }
+        for threads in [1, 2, 5] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut best = vec![(f64::INFINITY, usize::MAX); n];
+            assert_eq!(pool.install(|| outside(&mut best, &inmain, f)), sum, "{threads} threads");
+            assert_eq!(best, want, "{threads} threads");
+        }
+    }
+}
