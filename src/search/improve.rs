@@ -144,7 +144,7 @@ impl Ap {
         let (sol, w) = if big > AP_SPARSE_MIN {
             (Assignment::solve_sparse_rows_within(big, &NoLoops { c }, AP_SPARSE_K, stop), None)
         } else {
-            let (big, w) = crate::bound::tour_matrix(m, obj);
+            let (_, w) = crate::bound::tour_matrix(m, obj);
             (Assignment::solve_within(big, &w, stop), Some(w))
         };
         let sol = sol?;

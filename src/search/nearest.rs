@@ -153,18 +153,16 @@ pub fn best_start_within(m: &CostMatrix, obj: Objective, opt: &Options, k: usize
     let n = m.n();
     let k = k.clamp(1, n);
     let starts: Vec<u32> = (0..k).map(|i| (i * n / k) as u32).collect();
-    if stop.deadline().is_none() {
-        return (runs(m, obj, &starts, 0.0, opt.seed).1, k);
-    }
-    let wave = rayon::current_num_threads().max(1);
+    // Without a deadline, one wave of every start.
+    let wave = if stop.deadline().is_none() { k } else { rayon::current_num_threads().max(1) };
     let mut best: Option<(f64, Vec<u32>)> = None;
     let mut made = 0;
     for chunk in starts.chunks(wave) {
         if made > 0 && stop.done() {
             break;
         }
-        let (_, order, _) = runs_numbered(m, obj, chunk, made, 0.0, opt.seed);
-        let cost = path::cost(m, obj, &order);
+        let (costs, order, _) = runs_numbered(m, obj, chunk, made, 0.0, opt.seed);
+        let cost = costs.iter().copied().fold(f64::INFINITY, f64::min);
         // Strictly lower only: among equal costs the first start's path, as in one wave.
         if best.as_ref().is_none_or(|(b, _)| cost < *b) {
             best = Some((cost, order));
