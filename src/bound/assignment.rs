@@ -182,6 +182,16 @@ impl Assignment {
 
     /// [`Assignment::solve_sparse_within`] on any [`Rows`].
     pub fn solve_sparse_rows_within<R: Rows>(n: usize, c: &R, k: usize, stop: &crate::search::Stop) -> Option<Assignment> {
+        Self::solve_sparse_rows_capped(n, c, k, stop, u64::MAX)
+    }
+
+    /// [`Assignment::solve_sparse_rows_within`] that gives up (`None`) once the augmentations
+    /// over all arcs, taken where the listed arcs reach no free column, have read more than
+    /// `fallback` arc costs. Where ties fill every row's list with the same few columns the
+    /// sparse start degenerates into those O(n^2) augmentations: on 6D N=6 time (46,657
+    /// nodes) 1,025 of the first 6,575 free rows needed one (about 30 ms each), and the solve
+    /// was still unfinished after 150 s.
+    pub fn solve_sparse_rows_capped<R: Rows>(n: usize, c: &R, k: usize, stop: &crate::search::Stop, fallback: u64) -> Option<Assignment> {
         use rayon::prelude::*;
         let k = k.clamp(1, n);
         // One pass over the rows, parallel over blocks of them, each row read from memory once
@@ -279,14 +289,23 @@ impl Assignment {
             }
         }
         let mut sp = Sparse { done: vec![false; n + 1], heap: std::collections::BinaryHeap::new(), touched: Vec::new() };
+        let mut fallen = 0u64;
         for _ in 0..SPARSE_ROUNDS {
             for (t, &i) in free.iter().enumerate() {
                 if t % 16 == 15 && stop.done() {
                     return None;
                 }
+                if a.augment_sparse(i, &rows, &mut sp) {
+                    continue;
+                }
                 // No augmenting path over the listed arcs: one over all arcs (the check below
                 // repairs what arcs outside the lists do to the potentials).
-                if !a.augment_sparse(i, &rows, &mut sp) && !a.augment(i, c, &mut buf) {
+                let before = a.lookups;
+                if !a.augment(i, c, &mut buf) {
+                    return None;
+                }
+                fallen += a.lookups - before;
+                if fallen > fallback {
                     return None;
                 }
             }
@@ -674,6 +693,34 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Rows whose cheapest arcs all go to the same few columns (ties in index order) leave
+    /// the listed arcs without an augmenting path for most rows: the cap on the augmentations
+    /// over all arcs gives up, and without it the optimum is the dense solver's.
+    #[test]
+    fn the_fallback_cap_gives_up_where_lists_degenerate() {
+        let n = 40;
+        let c: Vec<f64> = (0..n * n)
+            .map(|x| {
+                if x / n == x % n {
+                    f64::INFINITY
+                } else if x % n < 5 {
+                    1.0
+                } else {
+                    2.0
+                }
+            })
+            .collect();
+        let stop = crate::search::Stop::new();
+        let flat = Flat { c: &c, n };
+        let dense = Assignment::solve(n, &c).unwrap();
+        let open = Assignment::solve_sparse_rows_capped(n, &flat, 1, &stop, u64::MAX).unwrap();
+        assert!((dense.cost(&c) - open.cost(&c)).abs() < 1e-9);
+        assert!(Assignment::solve_sparse_rows_capped(n, &flat, 1, &stop, 4 * n as u64).is_none());
+        // A cap above what the fallbacks read changes nothing.
+        let capped = Assignment::solve_sparse_rows_capped(n, &flat, 1, &stop, open.lookups()).unwrap();
+        assert_eq!((capped.successors(), capped.lookups()), (open.successors(), open.lookups()));
     }
 
     /// Read in place through [`NoLoops`] (an open path's costs with the dummy, as f64s or as

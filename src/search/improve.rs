@@ -129,6 +129,13 @@ const AP_SPARSE_K: usize = 16;
 /// recorded run used.
 const AP_SPARSE_MIN: usize = 2000;
 
+/// The sparse assignment start gives up once its augmentations over all arcs have read this
+/// many passes over the matrix: the search then starts from nearest neighbour rather than
+/// waiting out the assignment's share of the time. None was needed on the 6D grids up to
+/// N=5 or the random 4,096 grid; on 6D N=6 time (46,656 points) they took the whole share
+/// (150 s of a 200 s run, unfinished), so 30 and 60 s runs made no kick at all.
+const AP_FALLBACK_PASSES: u64 = 2;
+
 /// A patched tour within this factor of the assignment bound counts as tight (6D N=3 energy:
 /// 1.005, random 4,096 points: 1.00001; 6D N=3 time: 1.032).
 const TIGHT: f64 = 1.01;
@@ -142,7 +149,8 @@ impl Ap {
         // The sparse solver reads the costs in place; the dense one, and the dives, a copy.
         let big = c.len();
         let (sol, w) = if big > AP_SPARSE_MIN {
-            (Assignment::solve_sparse_rows_within(big, &NoLoops { c }, AP_SPARSE_K, stop), None)
+            let cap = AP_FALLBACK_PASSES * (big as u64).pow(2);
+            (Assignment::solve_sparse_rows_capped(big, &NoLoops { c }, AP_SPARSE_K, stop, cap), None)
         } else {
             let (_, w) = crate::bound::tour_matrix(m, obj);
             (Assignment::solve_within(big, &w, stop), Some(w))
