@@ -175,5 +175,44 @@ fn kernels(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, matrix_build, arc_time, kernels);
+/// The prefix sums' refresh after an Or-opt move across 2,000 positions of a 4,097-node walk
+/// (6D N=4: the f64 matrix, 134 MB, is far out of cache): reading the whole range from the
+/// matrix against taking its unchanged arcs from their old positions. Both keep the positions.
+fn prefix_update(c: &mut Criterion) {
+    let m = build(&Points::grid(6, 4, GridKind::Rect, 0, None).unwrap(), &spec(Model::Exact, CostKind::Time), None).unwrap();
+    let n = m.n();
+    let dense = Dense { c: m.data(), n };
+    // A walk in scrambled order, as a search's walks are (in index order the reads would
+    // stride through the matrix, which the prefetcher follows).
+    let mut w: Vec<u32> = (0..n as u32).map(|k| ((k as u64 * 2_654_435_761) % n as u64) as u32).collect();
+    w.push(w[0]);
+    let (lo, hi) = (1000, 3000);
+    let mut g = c.benchmark_group("prefix_update");
+    g.throughput(Throughput::Elements((hi - lo + 1) as u64));
+    for moved in [false, true] {
+        let (mut w, mut pre) = (w.clone(), Prefix::default());
+        pre.build(&dense, &w);
+        let mut pos = vec![0u32; n];
+        for (p, &v) in w[..n].iter().enumerate() {
+            pos[v as usize] = p as u32;
+        }
+        g.bench_function(if moved { "or_opt_2000_moved" } else { "or_opt_2000_read" }, |b| {
+            b.iter(|| {
+                w[lo..=hi].rotate_left(3);
+                if moved {
+                    pre.update_moved(&dense, &w, &pos, lo, hi);
+                } else {
+                    pre.update_range(&dense, &w, lo, hi);
+                }
+                for p in lo..=hi {
+                    pos[w[p] as usize] = p as u32;
+                }
+                black_box(pre.total())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, matrix_build, arc_time, kernels, prefix_update);
 criterion_main!(benches);

@@ -18,6 +18,11 @@ pub struct Prefix {
     pub bwd: Vec<f64>,
     /// Forward arc costs by position.
     pub arc: Vec<f64>,
+    /// Each arc's reverse cost, `c(w_{p+1}, w_p)` (with the sums only): what a reversed
+    /// stretch's arcs cost, so that [`Prefix::update_moved`] reads no arc that was in the walk.
+    rarc: Vec<f64>,
+    /// The arcs and reverse costs of the range being updated, as they were before the move.
+    old: Vec<(f64, f64)>,
     /// Range updates since the last recompute (their offsets add rounding).
     updates: u32,
     /// Keep only `arc` (no sums): for searches without reversals, whose repairs then cost
@@ -35,6 +40,14 @@ impl Prefix {
     pub fn arcs_only() -> Prefix {
         Prefix { arcs_only: true, ..Prefix::default() }
     }
+    /// Takes `o`'s walk data into this one's buffers (no allocation once they are large
+    /// enough); the count of range updates since the last recompute stays this one's.
+    pub fn copy_walk_from(&mut self, o: &Prefix) {
+        self.fwd.clone_from(&o.fwd);
+        self.bwd.clone_from(&o.bwd);
+        self.arc.clone_from(&o.arc);
+        self.rarc.clone_from(&o.rarc);
+    }
     /// Whether this keeps the prefix sums.
     pub fn has_sums(&self) -> bool {
         !self.arcs_only
@@ -44,6 +57,7 @@ impl Prefix {
         self.fwd.clear();
         self.bwd.clear();
         self.arc.clear();
+        self.rarc.clear();
         if !self.arcs_only {
             self.fwd.push(0.0);
             self.bwd.push(0.0);
@@ -58,6 +72,7 @@ impl Prefix {
         self.fwd.truncate(p + 1);
         self.bwd.truncate(p + 1);
         self.arc.truncate(p);
+        self.rarc.truncate(p);
         self.extend(c, w, p);
     }
     /// Updates after `w[lo..=hi]` changed and nothing else did (`1 <= lo <= hi <= len-2`):
@@ -83,14 +98,71 @@ impl Prefix {
         let (mut f, mut b) = (self.fwd[lo - 1], self.bwd[lo - 1]);
         for p in lo - 1..=hi {
             let (x, y) = (w[p] as usize, w[p + 1] as usize);
-            let a = c.c(x, y);
+            let (a, r) = (c.c(x, y), c.c(y, x));
             f += a;
-            b += c.c(y, x);
+            b += r;
             self.arc[p] = a;
+            self.rarc[p] = r;
             self.fwd[p + 1] = f;
             self.bwd[p + 1] = b;
         }
-        let (df, db) = (f - old_f, b - old_b);
+        self.shift_tail(hi, f - old_f, b - old_b);
+    }
+    /// [`Prefix::update_range`] after a move that permuted `w[lo..=hi]` (`old_pos`: the node
+    /// positions before it): an arc that was in the walk before, in either direction, takes
+    /// its costs from there, so only the new joins are read from the matrix. The same values
+    /// and sums as `update_range`, but a move's repair reads a few arcs rather than its whole
+    /// range: an Or-opt move or reversal between far positions shifts or turns a long stretch
+    /// of unchanged arcs, and on large instances each read of the matrix is a cache miss (6D
+    /// N=5, 15,625 points: ILS spent most of its time re-reading such stretches).
+    pub fn update_moved<C: ArcCost>(&mut self, c: &C, w: &[u32], old_pos: &[u32], lo: usize, hi: usize) {
+        // Without sums a range costs its own arcs only, and the ranges that reach here are
+        // kicks' shuffled runs, whose arcs are mostly new: read them.
+        if self.arcs_only || lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() {
+            return self.update_range(c, w, lo, hi);
+        }
+        let first = lo - 1;
+        self.old.clear();
+        self.old.extend(self.arc[first..=hi].iter().zip(&self.rarc[first..=hi]).map(|(&a, &r)| (a, r)));
+        // The old arc at position `q` of the range, if there is one.
+        let at = |q: u32| (q as usize).checked_sub(first).filter(|&k| k <= hi - first);
+        let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
+        let (mut f, mut b) = (self.fwd[first], self.bwd[first]);
+        for p in first..=hi {
+            let (x, y) = (w[p] as usize, w[p + 1] as usize);
+            let (ox, oy) = (old_pos[x], old_pos[y]);
+            let (a, r) = if let Some(k) = at(ox).filter(|_| oy == ox + 1) {
+                self.old[k]
+            } else if let Some(k) = at(oy).filter(|_| ox == oy + 1) {
+                // The arc turned: its costs swap.
+                (self.old[k].1, self.old[k].0)
+            } else {
+                (c.c(x, y), c.c(y, x))
+            };
+            f += a;
+            b += r;
+            self.arc[p] = a;
+            self.rarc[p] = r;
+            self.fwd[p + 1] = f;
+            self.bwd[p + 1] = b;
+        }
+        if self.updates >= UPDATES_PER_REBUILD {
+            // The recompute of the tail from its arcs (what a rebuild from the matrix would
+            // sum, in the same order), which clears the offsets accumulated there.
+            self.updates = 0;
+            for p in hi + 1..self.arc.len() {
+                f += self.arc[p];
+                b += self.rarc[p];
+                self.fwd[p + 1] = f;
+                self.bwd[p + 1] = b;
+            }
+            return;
+        }
+        self.updates += 1;
+        self.shift_tail(hi, f - old_f, b - old_b);
+    }
+    /// Adds the change of the sums at the end of the range (`hi`) to every sum after it.
+    fn shift_tail(&mut self, hi: usize, df: f64, db: f64) {
         for s in &mut self.fwd[hi + 2..] {
             *s += df;
         }
@@ -105,10 +177,11 @@ impl Prefix {
         }
         let (mut f, mut b) = (self.fwd[p], self.bwd[p]);
         for q in w[p..].windows(2) {
-            let a = c.c(q[0] as usize, q[1] as usize);
+            let (a, r) = (c.c(q[0] as usize, q[1] as usize), c.c(q[1] as usize, q[0] as usize));
             f += a;
-            b += c.c(q[1] as usize, q[0] as usize);
+            b += r;
             self.arc.push(a);
+            self.rarc.push(r);
             self.fwd.push(f);
             self.bwd.push(b);
         }
@@ -321,6 +394,70 @@ mod tests {
             }
         }
         assert!(rising > 10, "{rising}");
+    }
+
+    /// After every kind of range change (reversals, rotations as Or-opt and block moves make
+    /// them, point swaps, shuffles), through rebuilds of the tail too, the update from the old
+    /// positions holds exactly what the update that reads the whole range holds, bit for bit,
+    /// and reads only the arcs that are new in either direction.
+    #[test]
+    fn moved_update_is_the_reading_one() {
+        use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+        struct Counted<'a>(Dense<'a>, AtomicUsize);
+        impl ArcCost for Counted<'_> {
+            fn len(&self) -> usize {
+                self.0.len()
+            }
+            fn c(&self, i: usize, j: usize) -> f64 {
+                self.1.fetch_add(1, Relaxed);
+                self.0.c(i, j)
+            }
+        }
+        let n = 40;
+        let m = inst(n);
+        let c = Counted(Dense { c: &m, n }, AtomicUsize::new(0));
+        let mut w: Vec<u32> = (0..n as u32).chain([0]).collect();
+        let (mut read, mut moved) = (Prefix::default(), Prefix::default());
+        read.build(&c, &w);
+        moved.build(&c, &w);
+        let mut pos: Vec<u32> = (0..n as u32).collect();
+        let mut s = 99u64;
+        let mut next = |k: usize| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 33) as usize % k
+        };
+        for step in 0..3000 {
+            let lo = 1 + next(n - 1);
+            let hi = lo + next(n - lo);
+            let before = w.clone();
+            match step % 4 {
+                0 => w[lo..=hi].reverse(),
+                1 => w[lo..=hi].rotate_left(next(hi - lo + 1)),
+                2 => w.swap(lo, hi),
+                _ => {
+                    for q in (lo + 1..=hi).rev() {
+                        w.swap(q, lo + next(q - lo + 1));
+                    }
+                }
+            }
+            let new_arcs = (lo - 1..=hi)
+                .filter(|&p| {
+                    let (x, y) = (w[p], w[p + 1]);
+                    !before.windows(2).any(|a| (a[0], a[1]) == (x, y) || (a[0], a[1]) == (y, x))
+                })
+                .count();
+            read.update_range(&c, &w, lo, hi);
+            c.1.store(0, Relaxed);
+            moved.update_moved(&c, &w, &pos, lo, hi);
+            // The anchor's arcs are found by position 0 only from the front.
+            let reads = c.1.load(Relaxed);
+            assert!(reads <= 2 * (new_arcs + 1), "step {step}: {reads} reads for {new_arcs} new arcs");
+            for p in lo..=hi {
+                pos[w[p] as usize] = p as u32;
+            }
+            assert_eq!((&moved.arc, &moved.rarc), (&read.arc, &read.rarc), "step {step}");
+            assert_eq!((&moved.fwd, &moved.bwd), (&read.fwd, &read.bwd), "step {step}");
+        }
     }
 
     #[test]

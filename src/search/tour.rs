@@ -101,9 +101,7 @@ impl<C: ArcCost> Clone for Tour<'_, C> {
     fn clone_from(&mut self, o: &Self) {
         self.w.clone_from(&o.w);
         self.pos.clone_from(&o.pos);
-        self.pre.fwd.clone_from(&o.pre.fwd);
-        self.pre.bwd.clone_from(&o.pre.bwd);
-        self.pre.arc.clone_from(&o.pre.arc);
+        self.pre.copy_walk_from(&o.pre);
         self.cost = o.cost;
     }
 }
@@ -131,11 +129,13 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn eps(&self) -> f64 {
         self.eps
     }
-    /// Refreshes positions of `w[lo..=hi]` and the prefix sums (from `lo` on: nothing before it changed).
+    /// Refreshes positions of `w[lo..=hi]` and the prefix sums (from `lo` on: nothing before
+    /// it changed), after a move that permuted `w[lo..=hi]`: the arcs it kept, in either
+    /// direction, are found by the positions before it, which are still in `pos`.
     pub fn reindex(&mut self, lo: usize, hi: usize) {
         let hi = hi.min(self.w.len() - 2);
+        self.pre.update_moved(self.c, &self.w, &self.pos, lo, hi);
         self.reposition(lo, hi);
-        self.pre.update_range(self.c, &self.w, lo, hi);
     }
     /// Refreshes the positions of `w[lo..=hi]` only.
     fn reposition(&mut self, lo: usize, hi: usize) {
