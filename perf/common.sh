@@ -32,6 +32,7 @@ phase_args() {
     6d4-time) echo "--dim 6 --n 4 --cost time" ;;
     6d4rand-time) echo "--dim 6 --n 4 --grid random --seed 1 --cost time" ;;
     6d5-time) echo "--dim 6 --n 5 --cost time" ;;
+    6d6-time) echo "--dim 6 --n 6 --cost time" ;;
     *) return 1 ;;
   esac
 }

@@ -7,7 +7,9 @@
 #
 # usage: perf/large.sh [--instance 6d5-time] [--budgets 10,30] [--seeds 1,2,3] [--threads 2]
 #                      [--bin PATH] [--bound-limit 300]
-#   instance: a phase-space name of perf/common.sh (6d5-time: 15,625 points).
+#   instance: a phase-space name of perf/common.sh (6d5-time: 15,625 points; 6d6-time: 46,656,
+#   whose f64 matrix takes 17.4 GB).
+#   bound-limit 0: no bound (at 46,656 points its four matrices do not fit in 24 GB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . perf/common.sh
@@ -41,10 +43,12 @@ for b in ${budgets//,/ }; do
     done
   done
 done
-# shellcheck disable=SC2086
-bound=$($B bound $args --time-limit "$bound_limit" --json | python3 -c "import json,sys; b=json.load(sys.stdin); print('%r,%r,%d,%.1f' % (b['assignment'], b['lagrangian'], b['lagrangian_steps'], b['seconds']))")
 echo "assignment,lagrangian,steps,seconds" > "$out/bound.csv"
-echo "$bound" >> "$out/bound.csv"
+if [ "$bound_limit" != 0 ]; then
+  # shellcheck disable=SC2086
+  $B bound $args --time-limit "$bound_limit" --json \
+    | python3 -c "import json,sys; b=json.load(sys.stdin); print('%r,%r,%d,%.1f' % (b['assignment'], b['lagrangian'], b['lagrangian_steps'], b['seconds']))" >> "$out/bound.csv"
+fi
 {
   echo "# Recorded run $(basename "$out")"
   echo
@@ -58,9 +62,12 @@ echo "$bound" >> "$out/bound.csv"
 python3 - "$raw" "$out/bound.csv" > "$out/summary.md" <<'PY'
 import csv, statistics as st, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
-b = next(csv.DictReader(open(sys.argv[2])))
-lb = max(float(b["assignment"]), float(b["lagrangian"]))
-print(f"Lower bound {lb:.3f} (assignment {float(b['assignment']):.3f}, Lagrangian {float(b['lagrangian']):.3f} after {b['steps']} steps, {b['seconds']} s).")
+b = next(csv.DictReader(open(sys.argv[2])), None)
+lb = max(float(b["assignment"]), float(b["lagrangian"])) if b else None
+if b:
+    print(f"Lower bound {lb:.3f} (assignment {float(b['assignment']):.3f}, Lagrangian {float(b['lagrangian']):.3f} after {b['steps']} steps, {b['seconds']} s).")
+else:
+    print("No bound computed (`--bound-limit 0`).")
 print()
 print("| instance | build | budget s | runs | mean cost | best | gap to bound | mean s | max s |")
 print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
@@ -69,6 +76,6 @@ for inst, build, budget in keys:
     rs = [r for r in rows if (r["instance"], r["build"], float(r["budget"])) == (inst, build, budget)]
     c = [float(r["cost"]) for r in rs]
     s = [float(r["seconds"]) for r in rs]
-    print(f"| {inst} | {build} | {budget:g} | {len(rs)} | {st.mean(c):.3f} | {min(c):.3f} | {100 * (st.mean(c) - lb) / lb:.2f}% | {st.mean(s):.2f} | {max(s):.2f} |")
+    print(f"| {inst} | {build} | {budget:g} | {len(rs)} | {st.mean(c):.3f} | {min(c):.3f} | {f'{100 * (st.mean(c) - lb) / lb:.2f}%' if lb else '-'} | {st.mean(s):.2f} | {max(s):.2f} |")
 PY
 cat "$out/summary.md"
