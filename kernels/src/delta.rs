@@ -79,11 +79,11 @@ impl Prefix {
     /// the arcs and sums in the range from the matrix; the sums after it, whose arcs are the
     /// same, by the change at its end. A move's repair thus costs its own length in matrix
     /// reads, not the rest of the walk (ILS on 6D N=3 spent a quarter of its time re-reading
-    /// unchanged arcs). Every `UPDATES_PER_REBUILD`-th call recomputes from the range to the end
-    /// instead (clearing the offsets accumulated there), and a call it cannot serve (a range
-    /// from 0, a walk of another length) recomputes everything.
+    /// unchanged arcs). Every `UPDATES_PER_REBUILD`-th call sums the tail again from its
+    /// stored arcs instead (clearing the offsets accumulated there), and a call it cannot
+    /// serve (a range from 0, a walk of another length) recomputes everything.
     pub fn update_range<C: ArcCost>(&mut self, c: &C, w: &[u32], lo: usize, hi: usize) {
-        if lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() || self.updates >= UPDATES_PER_REBUILD {
+        if lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() {
             self.updates = 0;
             return self.rebuild_from(c, w, lo.saturating_sub(1));
         }
@@ -93,20 +93,10 @@ impl Prefix {
             }
             return;
         }
-        self.updates += 1;
-        let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
-        let (mut f, mut b) = (self.fwd[lo - 1], self.bwd[lo - 1]);
-        for p in lo - 1..=hi {
+        self.refresh(lo, hi, |p| {
             let (x, y) = (w[p] as usize, w[p + 1] as usize);
-            let (a, r) = (c.c(x, y), c.c(y, x));
-            f += a;
-            b += r;
-            self.arc[p] = a;
-            self.rarc[p] = r;
-            self.fwd[p + 1] = f;
-            self.bwd[p + 1] = b;
-        }
-        self.shift_tail(hi, f - old_f, b - old_b);
+            (c.c(x, y), c.c(y, x))
+        });
     }
     /// [`Prefix::update_range`] after a move that permuted `w[lo..=hi]` (`old_pos`: the node
     /// positions before it): an arc that was in the walk before, in either direction, takes
@@ -122,23 +112,34 @@ impl Prefix {
             return self.update_range(c, w, lo, hi);
         }
         let first = lo - 1;
-        self.old.clear();
-        self.old.extend(self.arc[first..=hi].iter().zip(&self.rarc[first..=hi]).map(|(&a, &r)| (a, r)));
+        let mut old = std::mem::take(&mut self.old);
+        old.clear();
+        old.extend(self.arc[first..=hi].iter().zip(&self.rarc[first..=hi]).map(|(&a, &r)| (a, r)));
         // The old arc at position `q` of the range, if there is one.
         let at = |q: u32| (q as usize).checked_sub(first).filter(|&k| k <= hi - first);
-        let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
-        let (mut f, mut b) = (self.fwd[first], self.bwd[first]);
-        for p in first..=hi {
+        self.refresh(lo, hi, |p| {
             let (x, y) = (w[p] as usize, w[p + 1] as usize);
             let (ox, oy) = (old_pos[x], old_pos[y]);
-            let (a, r) = if let Some(k) = at(ox).filter(|_| oy == ox + 1) {
-                self.old[k]
+            if let Some(k) = at(ox).filter(|_| oy == ox + 1) {
+                old[k]
             } else if let Some(k) = at(oy).filter(|_| ox == oy + 1) {
                 // The arc turned: its costs swap.
-                (self.old[k].1, self.old[k].0)
+                (old[k].1, old[k].0)
             } else {
                 (c.c(x, y), c.c(y, x))
-            };
+            }
+        });
+        self.old = old;
+    }
+    /// The range update with sums: the arcs at `lo-1..=hi` from `cost(p)` (cost and reverse
+    /// cost), the sums over them, then the sums after them, shifted by the change at the
+    /// range's end or, every `UPDATES_PER_REBUILD`-th call, summed again from their arcs (the
+    /// values and order a rebuild from the matrix would sum).
+    fn refresh(&mut self, lo: usize, hi: usize, mut cost: impl FnMut(usize) -> (f64, f64)) {
+        let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
+        let (mut f, mut b) = (self.fwd[lo - 1], self.bwd[lo - 1]);
+        for p in lo - 1..=hi {
+            let (a, r) = cost(p);
             f += a;
             b += r;
             self.arc[p] = a;
@@ -147,8 +148,6 @@ impl Prefix {
             self.bwd[p + 1] = b;
         }
         if self.updates >= UPDATES_PER_REBUILD {
-            // The recompute of the tail from its arcs (what a rebuild from the matrix would
-            // sum, in the same order), which clears the offsets accumulated there.
             self.updates = 0;
             for p in hi + 1..self.arc.len() {
                 f += self.arc[p];
@@ -159,10 +158,7 @@ impl Prefix {
             return;
         }
         self.updates += 1;
-        self.shift_tail(hi, f - old_f, b - old_b);
-    }
-    /// Adds the change of the sums at the end of the range (`hi`) to every sum after it.
-    fn shift_tail(&mut self, hi: usize, df: f64, db: f64) {
+        let (df, db) = (f - old_f, b - old_b);
         for s in &mut self.fwd[hi + 2..] {
             *s += df;
         }
