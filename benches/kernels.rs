@@ -9,7 +9,7 @@ use phasetsp::path::Objective;
 use phasetsp::search::{nearest, run, Method, Options};
 use phasetsp::space::{GridKind, Points};
 use phasetsp_kernels::classed::Classed;
-use phasetsp_kernels::delta::{self, Prefix};
+use phasetsp_kernels::delta::{self, Piece, Prefix};
 use phasetsp_kernels::enumerate::enumerate;
 use phasetsp_kernels::path_cost::{path_cost, ArcCost, Dense};
 use std::hint::black_box;
@@ -189,20 +189,20 @@ fn prefix_update(c: &mut Criterion) {
     let (lo, hi) = (1000, 3000);
     let mut g = c.benchmark_group("prefix_update");
     g.throughput(Throughput::Elements((hi - lo + 1) as u64));
-    for moved in [false, true] {
+    for how in ["read", "moved", "pieces"] {
         let (mut w, mut pre) = (w.clone(), Prefix::default());
         pre.build(&dense, &w);
         let mut pos = vec![0u32; n];
         for (p, &v) in w[..n].iter().enumerate() {
             pos[v as usize] = p as u32;
         }
-        g.bench_function(if moved { "or_opt_2000_moved" } else { "or_opt_2000_read" }, |b| {
+        g.bench_function(format!("or_opt_2000_{how}"), |b| {
             b.iter(|| {
                 w[lo..=hi].rotate_left(3);
-                if moved {
-                    pre.update_moved(&dense, &w, &pos, lo, hi);
-                } else {
-                    pre.update_range(&dense, &w, lo, hi);
+                match how {
+                    "read" => pre.update_range(&dense, &w, lo, hi),
+                    "moved" => pre.update_moved(&dense, &w, &pos, lo, hi),
+                    _ => pre.update_pieces(&dense, &w, lo, hi, &[Piece::kept(lo, lo + 3, hi - lo - 2), Piece::kept(hi - 2, lo, 3)]),
                 }
                 for p in lo..=hi {
                     pos[w[p] as usize] = p as u32;

@@ -22,12 +22,45 @@ pub struct Prefix {
     /// stretch's arcs cost, so that [`Prefix::update_moved`] reads no arc that was in the walk.
     rarc: Vec<f64>,
     /// The arcs and reverse costs of the range being updated, as they were before the move.
-    old: Vec<(f64, f64)>,
+    old_arc: Vec<f64>,
+    old_rarc: Vec<f64>,
     /// Range updates since the last recompute (their offsets add rounding).
     updates: u32,
     /// Keep only `arc` (no sums): for searches without reversals, whose repairs then cost
     /// the changed range alone instead of also shifting the sums after it.
     arcs_only: bool,
+}
+
+/// A stretch of a walk after a move: the `len` nodes now at `at..at + len` were at
+/// `from..from + len` before it, in the opposite order if `rev`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Piece {
+    /// First position now.
+    pub at: usize,
+    /// First position before the move.
+    pub from: usize,
+    /// Nodes.
+    pub len: usize,
+    /// Reversed.
+    pub rev: bool,
+}
+
+impl Piece {
+    /// A stretch moved from `from` to `at`, in the same order.
+    pub fn kept(at: usize, from: usize, len: usize) -> Piece {
+        Piece { at, from, len, rev: false }
+    }
+    /// Whether `pieces` cover `lo..=hi` one after another.
+    fn tile(pieces: &[Piece], lo: usize, hi: usize) -> bool {
+        let mut next = lo;
+        for q in pieces {
+            if q.at != next {
+                return false;
+            }
+            next += q.len;
+        }
+        next == hi + 1
+    }
 }
 
 /// Range updates between recomputes of the walk's tail, where the offsets accumulate (each
@@ -112,38 +145,89 @@ impl Prefix {
             return self.update_range(c, w, lo, hi);
         }
         let first = lo - 1;
-        let mut old = std::mem::take(&mut self.old);
-        old.clear();
-        old.extend(self.arc[first..=hi].iter().zip(&self.rarc[first..=hi]).map(|(&a, &r)| (a, r)));
+        let (old_arc, old_rarc) = self.snapshot(first, hi);
         // The old arc at position `q` of the range, if there is one.
         let at = |q: u32| (q as usize).checked_sub(first).filter(|&k| k <= hi - first);
         self.refresh(lo, hi, |p| {
             let (x, y) = (w[p] as usize, w[p + 1] as usize);
             let (ox, oy) = (old_pos[x], old_pos[y]);
             if let Some(k) = at(ox).filter(|_| oy == ox + 1) {
-                old[k]
+                (old_arc[k], old_rarc[k])
             } else if let Some(k) = at(oy).filter(|_| ox == oy + 1) {
                 // The arc turned: its costs swap.
-                (old[k].1, old[k].0)
+                (old_rarc[k], old_arc[k])
             } else {
                 (c.c(x, y), c.c(y, x))
             }
         });
-        self.old = old;
+        (self.old_arc, self.old_rarc) = (old_arc, old_rarc);
+    }
+    /// [`Prefix::update_moved`] after a move whose shape the caller knows: `pieces` tile
+    /// `w[lo..=hi]` in order, each a stretch of the walk before the move (see [`Piece`]). A
+    /// piece's inner arcs are copied from its old place as a block, so only the joins are
+    /// looked at one by one (and read from the matrix); then the sums are taken in one tight
+    /// pass. The same values and sums as `update_range`.
+    pub fn update_pieces<C: ArcCost>(&mut self, c: &C, w: &[u32], lo: usize, hi: usize, pieces: &[Piece]) {
+        debug_assert!(Piece::tile(pieces, lo, hi), "pieces {pieces:?} do not tile {lo}..={hi}");
+        if self.arcs_only || lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() {
+            return self.update_range(c, w, lo, hi);
+        }
+        let first = lo - 1;
+        let (old_arc, old_rarc) = self.snapshot(first, hi);
+        let join = |arc: &mut [f64], rarc: &mut [f64], p: usize| {
+            let (x, y) = (w[p] as usize, w[p + 1] as usize);
+            (arc[p], rarc[p]) = (c.c(x, y), c.c(y, x));
+        };
+        join(&mut self.arc, &mut self.rarc, first);
+        for q in pieces.iter().filter(|q| q.len > 0) {
+            let (to, from, inner) = (q.at, q.from - first, q.len - 1);
+            if q.rev {
+                // Reversed, the arc at `to + o` is the old one at `from + inner - 1 - o`, turned.
+                for o in 0..inner {
+                    self.arc[to + o] = old_rarc[from + inner - 1 - o];
+                    self.rarc[to + o] = old_arc[from + inner - 1 - o];
+                }
+            } else {
+                self.arc[to..to + inner].copy_from_slice(&old_arc[from..from + inner]);
+                self.rarc[to..to + inner].copy_from_slice(&old_rarc[from..from + inner]);
+            }
+            join(&mut self.arc, &mut self.rarc, to + inner);
+        }
+        debug_assert!(
+            (first..=hi)
+                .all(|p| (self.arc[p], self.rarc[p]) == (c.c(w[p] as usize, w[p + 1] as usize), c.c(w[p + 1] as usize, w[p] as usize))),
+            "a piece's arcs are not the walk's"
+        );
+        self.resum(lo, hi);
+        (self.old_arc, self.old_rarc) = (old_arc, old_rarc);
+    }
+    /// The arcs and reverse costs at `first..=hi`, copied into the scratch buffers (taken
+    /// out of `self` while the range is rewritten; put them back after).
+    fn snapshot(&mut self, first: usize, hi: usize) -> (Vec<f64>, Vec<f64>) {
+        let (mut a, mut r) = (std::mem::take(&mut self.old_arc), std::mem::take(&mut self.old_rarc));
+        a.clear();
+        r.clear();
+        a.extend_from_slice(&self.arc[first..=hi]);
+        r.extend_from_slice(&self.rarc[first..=hi]);
+        (a, r)
     }
     /// The range update with sums: the arcs at `lo-1..=hi` from `cost(p)` (cost and reverse
-    /// cost), the sums over them, then the sums after them, shifted by the change at the
-    /// range's end or, every `UPDATES_PER_REBUILD`-th call, summed again from their arcs (the
-    /// values and order a rebuild from the matrix would sum).
+    /// cost), then [`Prefix::resum`].
     fn refresh(&mut self, lo: usize, hi: usize, mut cost: impl FnMut(usize) -> (f64, f64)) {
+        for p in lo - 1..=hi {
+            (self.arc[p], self.rarc[p]) = cost(p);
+        }
+        self.resum(lo, hi);
+    }
+    /// The sums over the new arcs at `lo-1..=hi`, then the sums after them, shifted by the
+    /// change at the range's end or, every `UPDATES_PER_REBUILD`-th call, summed again from
+    /// their arcs (the values and order a rebuild from the matrix would sum).
+    fn resum(&mut self, lo: usize, hi: usize) {
         let (old_f, old_b) = (self.fwd[hi + 1], self.bwd[hi + 1]);
         let (mut f, mut b) = (self.fwd[lo - 1], self.bwd[lo - 1]);
         for p in lo - 1..=hi {
-            let (a, r) = cost(p);
-            f += a;
-            b += r;
-            self.arc[p] = a;
-            self.rarc[p] = r;
+            f += self.arc[p];
+            b += self.rarc[p];
             self.fwd[p + 1] = f;
             self.bwd[p + 1] = b;
         }
@@ -396,46 +480,67 @@ mod tests {
     /// them, point swaps, shuffles), through rebuilds of the tail too, the update from the old
     /// positions holds exactly what the update that reads the whole range holds, bit for bit,
     /// and reads only the arcs that are new in either direction.
-    #[test]
-    fn moved_update_is_the_reading_one() {
-        use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
-        struct Counted<'a>(Dense<'a>, AtomicUsize);
-        impl ArcCost for Counted<'_> {
-            fn len(&self) -> usize {
-                self.0.len()
-            }
-            fn c(&self, i: usize, j: usize) -> f64 {
-                self.1.fetch_add(1, Relaxed);
-                self.0.c(i, j)
-            }
+    use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+
+    /// Counts its matrix reads.
+    struct Counted<'a>(Dense<'a>, AtomicUsize);
+    impl ArcCost for Counted<'_> {
+        fn len(&self) -> usize {
+            self.0.len()
         }
+        fn c(&self, i: usize, j: usize) -> f64 {
+            self.1.fetch_add(1, Relaxed);
+            self.0.c(i, j)
+        }
+    }
+
+    /// After reversals, rotations (an Or-opt move or block exchange), point exchanges and
+    /// shuffles, `update_moved` (by the old positions) and `update_pieces` (by the move's
+    /// pieces) give the arcs and sums of a full read; the first reads little more than the
+    /// new arcs, the second exactly the joins between its pieces.
+    #[test]
+    fn moved_and_piece_updates_are_the_reading_one() {
         let n = 40;
         let m = inst(n);
         let c = Counted(Dense { c: &m, n }, AtomicUsize::new(0));
         let mut w: Vec<u32> = (0..n as u32).chain([0]).collect();
-        let (mut read, mut moved) = (Prefix::default(), Prefix::default());
-        read.build(&c, &w);
-        moved.build(&c, &w);
+        let (mut read, mut moved, mut pieced) = (Prefix::default(), Prefix::default(), Prefix::default());
+        for pre in [&mut read, &mut moved, &mut pieced] {
+            pre.build(&c, &w);
+        }
         let mut pos: Vec<u32> = (0..n as u32).collect();
         let mut s = 99u64;
         let mut next = |k: usize| {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (s >> 33) as usize % k
         };
-        for step in 0..3000 {
+        for step in 0..4000 {
             let lo = 1 + next(n - 1);
             let hi = lo + next(n - lo);
+            let len = hi + 1 - lo;
             let before = w.clone();
-            match step % 4 {
-                0 => w[lo..=hi].reverse(),
-                1 => w[lo..=hi].rotate_left(next(hi - lo + 1)),
-                2 => w.swap(lo, hi),
+            let pieces = match step % 4 {
+                0 => {
+                    w[lo..=hi].reverse();
+                    vec![Piece { at: lo, from: lo, len, rev: true }]
+                }
+                1 => {
+                    let r = 1 + next(len);
+                    w[lo..=hi].rotate_left(r % len);
+                    vec![Piece::kept(lo, lo + r, len - r), Piece::kept(lo + len - r, lo, r)]
+                }
+                2 if lo < hi => {
+                    w.swap(lo, hi);
+                    vec![Piece::kept(lo, hi, 1), Piece::kept(lo + 1, lo + 1, len - 2), Piece::kept(hi, lo, 1)]
+                }
                 _ => {
                     for q in (lo + 1..=hi).rev() {
                         w.swap(q, lo + next(q - lo + 1));
                     }
+                    // Every point its own piece.
+                    (lo..=hi).map(|p| Piece::kept(p, pos[w[p] as usize] as usize, 1)).collect()
                 }
-            }
+            };
             let new_arcs = (lo - 1..=hi)
                 .filter(|&p| {
                     let (x, y) = (w[p], w[p + 1]);
@@ -446,13 +551,21 @@ mod tests {
             c.1.store(0, Relaxed);
             moved.update_moved(&c, &w, &pos, lo, hi);
             // The anchor's arcs are found by position 0 only from the front.
-            let reads = c.1.load(Relaxed);
+            let reads = c.1.swap(0, Relaxed);
             assert!(reads <= 2 * (new_arcs + 1), "step {step}: {reads} reads for {new_arcs} new arcs");
+            pieced.update_pieces(&c, &w, lo, hi, &pieces);
+            let joins = 1 + pieces.iter().filter(|q| q.len > 0).count();
+            // Debug builds check every arc against the matrix as well.
+            if !cfg!(debug_assertions) {
+                assert_eq!(c.1.load(Relaxed), 2 * joins, "step {step}: {pieces:?}");
+            }
             for p in lo..=hi {
                 pos[w[p] as usize] = p as u32;
             }
-            assert_eq!((&moved.arc, &moved.rarc), (&read.arc, &read.rarc), "step {step}");
-            assert_eq!((&moved.fwd, &moved.bwd), (&read.fwd, &read.bwd), "step {step}");
+            for (pre, how) in [(&moved, "moved"), (&pieced, "pieces")] {
+                assert_eq!((&pre.arc, &pre.rarc), (&read.arc, &read.rarc), "step {step}, {how}");
+                assert_eq!((&pre.fwd, &pre.bwd), (&read.fwd, &read.bwd), "step {step}, {how}");
+            }
         }
     }
 

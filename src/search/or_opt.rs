@@ -3,7 +3,7 @@
 
 use super::neighbours::Neighbours;
 use super::tour::{Move, Tour};
-use phasetsp_kernels::delta;
+use phasetsp_kernels::delta::{self, Piece};
 use phasetsp_kernels::path_cost::ArcCost;
 
 /// Longest segment moved.
@@ -60,15 +60,17 @@ pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, nb: &Neighbours) -> Option<
 /// Applies a segment move in place.
 pub fn apply<C: ArcCost>(t: &mut Tour<'_, C>, i: usize, j: usize, k: usize, rev: bool) {
     let len = j - i + 1;
-    let (lo, hi, s0) = if k > j {
+    // The segment and the stretch it crosses, each a piece of the walk before the move.
+    let (lo, hi, s0, pieces) = if k > j {
         t.w[i..=k].rotate_left(len);
-        (i, k, k + 1 - len)
+        let s0 = k + 1 - len;
+        (i, k, s0, [Piece::kept(i, j + 1, k - j), Piece { at: s0, from: i, len, rev }])
     } else {
         t.w[k + 1..=j].rotate_right(len);
-        (k + 1, j, k + 1)
+        (k + 1, j, k + 1, [Piece { at: k + 1, from: i, len, rev }, Piece::kept(k + 1 + len, k + 1, i - k - 1)])
     };
     if rev {
         t.w[s0..s0 + len].reverse();
     }
-    t.reindex(lo, hi);
+    t.reindex_pieces(lo, hi, &pieces);
 }

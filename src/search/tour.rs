@@ -24,7 +24,7 @@
 //! ```
 
 use super::{or_opt, two_opt};
-use phasetsp_kernels::delta::{self, Prefix};
+use phasetsp_kernels::delta::{self, Piece, Prefix};
 use phasetsp_kernels::path_cost::{walk_cost, ArcCost};
 
 /// A move found by an evaluation.
@@ -131,10 +131,19 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     }
     /// Refreshes positions of `w[lo..=hi]` and the prefix sums (from `lo` on: nothing before
     /// it changed), after a move that permuted `w[lo..=hi]`: the arcs it kept, in either
-    /// direction, are found by the positions before it, which are still in `pos`.
+    /// direction, are found by the positions before it, which are still in `pos`. For a
+    /// shuffled run or a new walk; the moves, whose shapes are known, use
+    /// [`Tour::reindex_pieces`].
     pub fn reindex(&mut self, lo: usize, hi: usize) {
         let hi = hi.min(self.w.len() - 2);
         self.pre.update_moved(self.c, &self.w, &self.pos, lo, hi);
+        self.reposition(lo, hi);
+    }
+    /// [`Tour::reindex`] after a move whose shape the caller knows: `pieces` tile
+    /// `w[lo..=hi]`, each a stretch of the walk before the move (see [`Piece`]), whose inner
+    /// arcs the prefix sums then copy as blocks.
+    pub fn reindex_pieces(&mut self, lo: usize, hi: usize, pieces: &[Piece]) {
+        self.pre.update_pieces(self.c, &self.w, lo, hi, pieces);
         self.reposition(lo, hi);
     }
     /// Refreshes the positions of `w[lo..=hi]` only.
@@ -148,7 +157,8 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn exchange_blocks(&mut self, i: usize, j: usize, k: usize) {
         self.w[i + 1..=k].rotate_left(j - i);
         if self.pre.has_sums() {
-            return self.reindex(i + 1, k);
+            let pieces = [Piece::kept(i + 1, j + 1, k - j), Piece::kept(i + 1 + k - j, i + 1, j - i)];
+            return self.reindex_pieces(i + 1, k, &pieces);
         }
         self.reposition(i + 1, k);
         self.pre.exchange_blocks(self.c, &self.w, i, j, k);
@@ -159,7 +169,9 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn reorder_blocks(&mut self, i: usize, j: usize, k: usize, l: usize) {
         delta::reverse_block_order(&mut self.w[i + 1..=l], j - i, k - j);
         if self.pre.has_sums() {
-            return self.reindex(i + 1, l);
+            let (z, y) = (l - k, k - j);
+            let pieces = [Piece::kept(i + 1, k + 1, z), Piece::kept(i + 1 + z, j + 1, y), Piece::kept(i + 1 + z + y, i + 1, j - i)];
+            return self.reindex_pieces(i + 1, l, &pieces);
         }
         self.reposition(i + 1, l);
         self.pre.reorder_blocks(self.c, &self.w, i, j, k, l);
@@ -168,7 +180,8 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     pub fn exchange_points(&mut self, p: usize, q: usize) {
         self.w.swap(p, q);
         if self.pre.has_sums() {
-            return self.reindex(p, q);
+            let pieces = [Piece::kept(p, q, 1), Piece::kept(p + 1, p + 1, q - p - 1), Piece::kept(q, p, 1)];
+            return self.reindex_pieces(p, q, &pieces);
         }
         self.reposition(p, p);
         self.reposition(q, q);

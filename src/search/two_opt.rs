@@ -3,7 +3,7 @@
 //! out-neighbour list of the node before the segment.
 
 use super::tour::{Move, Tour};
-use phasetsp_kernels::delta;
+use phasetsp_kernels::delta::{self, Piece};
 use phasetsp_kernels::path_cost::ArcCost;
 
 /// Best improving reversal that makes `a -> d` an arc, `d` from `a`'s out-neighbours.
@@ -27,5 +27,5 @@ pub fn evaluate<C: ArcCost>(t: &Tour<'_, C>, a: u32, out: &[u32]) -> Option<(f64
 /// Applies a reversal in place.
 pub fn apply<C: ArcCost>(t: &mut Tour<'_, C>, i: usize, j: usize) {
     t.w[i..=j].reverse();
-    t.reindex(i, j);
+    t.reindex_pieces(i, j, &[Piece { at: i, from: i, len: j + 1 - i, rev: true }]);
 }
