@@ -494,8 +494,8 @@ mod tests {
         }
     }
 
-    /// After reversals, rotations (an Or-opt move or block exchange), point exchanges and
-    /// shuffles, `update_moved` (by the old positions) and `update_pieces` (by the move's
+    /// After reversals, rotations (an Or-opt move or block exchange, its moved part turned or
+    /// not), point exchanges and shuffles, `update_moved` (by the old positions) and `update_pieces` (by the move's
     /// pieces) give the arcs and sums of a full read; the first reads little more than the
     /// new arcs, the second exactly the joins between its pieces.
     #[test]
@@ -514,20 +514,26 @@ mod tests {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (s >> 33) as usize % k
         };
-        for step in 0..4000 {
+        for step in 0..5000 {
             let lo = 1 + next(n - 1);
             let hi = lo + next(n - lo);
             let len = hi + 1 - lo;
             let before = w.clone();
-            let pieces = match step % 4 {
+            let pieces = match step % 5 {
                 0 => {
                     w[lo..=hi].reverse();
                     vec![Piece { at: lo, from: lo, len, rev: true }]
                 }
-                1 => {
+                k @ (1 | 4) => {
+                    // The first r points move to the end, reversed on every fifth step (the
+                    // reversed Or-opt move: a turned piece that does not stay in place).
                     let r = 1 + next(len);
                     w[lo..=hi].rotate_left(r % len);
-                    vec![Piece::kept(lo, lo + r, len - r), Piece::kept(lo + len - r, lo, r)]
+                    let rev = k == 4;
+                    if rev {
+                        w[lo + len - r..=hi].reverse();
+                    }
+                    vec![Piece::kept(lo, lo + r, len - r), Piece { at: lo + len - r, from: lo, len: r, rev }]
                 }
                 2 if lo < hi => {
                     w.swap(lo, hi);
