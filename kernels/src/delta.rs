@@ -495,9 +495,9 @@ mod tests {
     }
 
     /// After reversals, rotations (an Or-opt move or block exchange, its moved part turned or
-    /// not), point exchanges and shuffles, `update_moved` (by the old positions) and `update_pieces` (by the move's
-    /// pieces) give the arcs and sums of a full read; the first reads little more than the
-    /// new arcs, the second exactly the joins between its pieces.
+    /// not), point exchanges and shuffles, `update_moved` (by the old positions) and
+    /// `update_pieces` (by the move's pieces) give the arcs and sums of a full read; the first
+    /// reads little more than the new arcs, the second exactly the joins between its pieces.
     #[test]
     fn moved_and_piece_updates_are_the_reading_one() {
         let n = 40;
