@@ -177,7 +177,8 @@ fn kernels(c: &mut Criterion) {
 
 /// The prefix sums' refresh after an Or-opt move across 2,000 positions of a 4,097-node walk
 /// (6D N=4: the f64 matrix, 134 MB, is far out of cache): reading the whole range from the
-/// matrix against taking its unchanged arcs from their old positions. Both keep the positions.
+/// matrix (`read`), finding its unchanged arcs by their old positions (`moved`), and copying
+/// them as the blocks the move names (`pieces`). Each keeps the positions.
 fn prefix_update(c: &mut Criterion) {
     let m = build(&Points::grid(6, 4, GridKind::Rect, 0, None).unwrap(), &spec(Model::Exact, CostKind::Time), None).unwrap();
     let n = m.n();

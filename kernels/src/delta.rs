@@ -63,6 +63,12 @@ impl Piece {
     }
 }
 
+/// The cost of the walk's arc at position `p` and of its reverse.
+fn arc_pair<C: ArcCost>(c: &C, w: &[u32], p: usize) -> (f64, f64) {
+    let (x, y) = (w[p] as usize, w[p + 1] as usize);
+    (c.c(x, y), c.c(y, x))
+}
+
 /// Range updates between recomputes of the walk's tail, where the offsets accumulate (each
 /// adds at most an ulp of the sums: about 1e-13 here, far below any move's threshold).
 const UPDATES_PER_REBUILD: u32 = 256;
@@ -116,7 +122,7 @@ impl Prefix {
     /// stored arcs instead (clearing the offsets accumulated there), and a call it cannot
     /// serve (a range from 0, a walk of another length) recomputes everything.
     pub fn update_range<C: ArcCost>(&mut self, c: &C, w: &[u32], lo: usize, hi: usize) {
-        if lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() {
+        if !self.serves(w, lo, hi) {
             self.updates = 0;
             return self.rebuild_from(c, w, lo.saturating_sub(1));
         }
@@ -126,10 +132,12 @@ impl Prefix {
             }
             return;
         }
-        self.refresh(lo, hi, |p| {
-            let (x, y) = (w[p] as usize, w[p + 1] as usize);
-            (c.c(x, y), c.c(y, x))
-        });
+        self.refresh(lo, hi, |p| arc_pair(c, w, p));
+    }
+    /// Whether a range update of `w[lo..=hi]` can keep what is stored (`1 <= lo`, `hi <=
+    /// len-2`, a walk of the stored length); otherwise it recomputes.
+    fn serves(&self, w: &[u32], lo: usize, hi: usize) -> bool {
+        lo != 0 && hi + 2 <= w.len() && self.arc.len() + 1 == w.len()
     }
     /// [`Prefix::update_range`] after a move that permuted `w[lo..=hi]` (`old_pos`: the node
     /// positions before it): an arc that was in the walk before, in either direction, takes
@@ -141,7 +149,7 @@ impl Prefix {
     pub fn update_moved<C: ArcCost>(&mut self, c: &C, w: &[u32], old_pos: &[u32], lo: usize, hi: usize) {
         // Without sums a range costs its own arcs only, and the ranges that reach here are
         // kicks' shuffled runs, whose arcs are mostly new: read them.
-        if self.arcs_only || lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() {
+        if self.arcs_only || !self.serves(w, lo, hi) {
             return self.update_range(c, w, lo, hi);
         }
         let first = lo - 1;
@@ -149,15 +157,14 @@ impl Prefix {
         // The old arc at position `q` of the range, if there is one.
         let at = |q: u32| (q as usize).checked_sub(first).filter(|&k| k <= hi - first);
         self.refresh(lo, hi, |p| {
-            let (x, y) = (w[p] as usize, w[p + 1] as usize);
-            let (ox, oy) = (old_pos[x], old_pos[y]);
+            let (ox, oy) = (old_pos[w[p] as usize], old_pos[w[p + 1] as usize]);
             if let Some(k) = at(ox).filter(|_| oy == ox + 1) {
                 (old_arc[k], old_rarc[k])
             } else if let Some(k) = at(oy).filter(|_| ox == oy + 1) {
                 // The arc turned: its costs swap.
                 (old_rarc[k], old_arc[k])
             } else {
-                (c.c(x, y), c.c(y, x))
+                arc_pair(c, w, p)
             }
         });
         (self.old_arc, self.old_rarc) = (old_arc, old_rarc);
@@ -169,16 +176,12 @@ impl Prefix {
     /// pass. The same values and sums as `update_range`.
     pub fn update_pieces<C: ArcCost>(&mut self, c: &C, w: &[u32], lo: usize, hi: usize, pieces: &[Piece]) {
         debug_assert!(Piece::tile(pieces, lo, hi), "pieces {pieces:?} do not tile {lo}..={hi}");
-        if self.arcs_only || lo == 0 || hi + 2 > w.len() || self.arc.len() + 1 != w.len() {
+        if self.arcs_only || !self.serves(w, lo, hi) {
             return self.update_range(c, w, lo, hi);
         }
         let first = lo - 1;
         let (old_arc, old_rarc) = self.snapshot(first, hi);
-        let join = |arc: &mut [f64], rarc: &mut [f64], p: usize| {
-            let (x, y) = (w[p] as usize, w[p + 1] as usize);
-            (arc[p], rarc[p]) = (c.c(x, y), c.c(y, x));
-        };
-        join(&mut self.arc, &mut self.rarc, first);
+        (self.arc[first], self.rarc[first]) = arc_pair(c, w, first);
         for q in pieces.iter().filter(|q| q.len > 0) {
             let (to, from, inner) = (q.at, q.from - first, q.len - 1);
             if q.rev {
@@ -191,13 +194,9 @@ impl Prefix {
                 self.arc[to..to + inner].copy_from_slice(&old_arc[from..from + inner]);
                 self.rarc[to..to + inner].copy_from_slice(&old_rarc[from..from + inner]);
             }
-            join(&mut self.arc, &mut self.rarc, to + inner);
+            (self.arc[to + inner], self.rarc[to + inner]) = arc_pair(c, w, to + inner);
         }
-        debug_assert!(
-            (first..=hi)
-                .all(|p| (self.arc[p], self.rarc[p]) == (c.c(w[p] as usize, w[p + 1] as usize), c.c(w[p + 1] as usize, w[p] as usize))),
-            "a piece's arcs are not the walk's"
-        );
+        debug_assert!((first..=hi).all(|p| (self.arc[p], self.rarc[p]) == arc_pair(c, w, p)), "a piece's arcs are not the walk's");
         self.resum(lo, hi);
         (self.old_arc, self.old_rarc) = (old_arc, old_rarc);
     }
@@ -256,8 +255,8 @@ impl Prefix {
             return;
         }
         let (mut f, mut b) = (self.fwd[p], self.bwd[p]);
-        for q in w[p..].windows(2) {
-            let (a, r) = (c.c(q[0] as usize, q[1] as usize), c.c(q[1] as usize, q[0] as usize));
+        for q in p..w.len() - 1 {
+            let (a, r) = arc_pair(c, w, q);
             f += a;
             b += r;
             self.arc.push(a);
