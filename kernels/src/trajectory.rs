@@ -132,6 +132,21 @@ impl AxisWindows {
         fill_windows(&[x0, v0], &[x1, v1], 1, amax, &mut ws);
         AxisWindows(ws)
     }
+    /// The axis alone's minimum duration and the edge that sets it (0 or 2, as in
+    /// [`edges`](Self::edges)) where its feasible `u` is one interval `[0, top]`; `None` where
+    /// a gap of either window lies below the smaller top. Axes of this kind set an arc's
+    /// duration without the gap search ([`min_time_origin_of_intervals`]): on the 6D
+    /// rectangular grids 601 of 625 state pairs per axis at N = 5, and all of them at N <= 3.
+    #[inline]
+    pub fn interval(&self) -> Option<(f64, usize)> {
+        let [w0, w1] = self.0;
+        // The first of equal tops, as `largest_feasible_origin` takes it.
+        let (top, edge) = if w1.top < w0.top { (w1.top, 2) } else { (w0.top, 0) };
+        // A gap (lo, hi) at or above the top holds no u <= top.
+        let clear = |w: Window| w.lo == w.hi || w.lo >= top;
+        // 1 / inf = 0: an axis at rest that stays.
+        (clear(w0) && clear(w1)).then_some((1.0 / top, edge))
+    }
 }
 
 /// Minimum duration from every axis's tabulated windows (`axes.len() <= 3`, the 2D and 6D
@@ -158,6 +173,52 @@ pub fn min_time_origin_of(axes: &[AxisWindows]) -> (f64, usize) {
     } else {
         // Window 2a + s's top is edge 2s of axis a, its lower edge 2s + 1.
         (1.0 / u, at)
+    }
+}
+
+/// [`min_time_origin_of`] from every axis's [`AxisWindows::interval`] (`None` where some axis
+/// has none): no gap lies below the smallest top, so the longest of the axes' own durations
+/// is the arc's, bit for bit (`1 / min u = max 1 / u` under rounding), with no gap search and
+/// no division. The origin is the first longest axis's edge, one whose `u` gives the same
+/// duration (`usize::MAX` when the duration is 0). The rectangular grids' matrix build reads
+/// most of its arcs this way.
+#[inline(always)]
+pub fn min_time_origin_of_intervals(axes: impl IntoIterator<Item = Option<(f64, usize)>>) -> Option<(f64, usize)> {
+    let (mut t, mut at) = (0.0, usize::MAX);
+    for (a, axis) in axes.into_iter().enumerate() {
+        let (ta, e) = axis?;
+        if ta > t {
+            (t, at) = (ta, 4 * a + e);
+        }
+    }
+    Some((t, at))
+}
+
+/// One row of a duration matrix on a grid whose axes take at most 256 states each: `out[j]`
+/// is the longest of `rows[a][ids[j * k + a]]` over the `k = rows.len()` axes (1 to 3), each
+/// entry an axis's own duration from the row's state ([`AxisWindows::interval`]), or infinite
+/// where that state pair has a gap below its top. Where no axis has one this is the arc's
+/// duration, bit for bit ([`min_time_origin_of_intervals`]); an infinite entry is left for
+/// the caller to fill by the gap search. The tables hold 256 entries so that a state indexes
+/// them without a bounds check.
+pub fn interval_row(rows: &[[f64; 256]], ids: &[u8], out: &mut [f64]) {
+    match rows {
+        [r0] => {
+            for (o, s) in out.iter_mut().zip(ids) {
+                *o = r0[*s as usize];
+            }
+        }
+        [r0, r1] => {
+            for (o, s) in out.iter_mut().zip(ids.chunks_exact(2)) {
+                *o = r0[s[0] as usize].max(r1[s[1] as usize]);
+            }
+        }
+        [r0, r1, r2] => {
+            for (o, s) in out.iter_mut().zip(ids.chunks_exact(3)) {
+                *o = r0[s[0] as usize].max(r1[s[1] as usize]).max(r2[s[2] as usize]);
+            }
+        }
+        _ => panic!("interval_row takes 1 to 3 axes, not {}", rows.len()),
     }
 }
 
@@ -413,7 +474,7 @@ mod tests {
     #[test]
     fn tabulated_windows_match_the_direct_time() {
         let vals = [-1.0, -0.3, 0.0, 0.1, 0.7, 1.0];
-        let mut checked = 0;
+        let (mut checked, mut intervals) = (0, 0);
         for &x0 in &vals {
             for &v0 in &vals {
                 for &x1 in &vals {
@@ -430,6 +491,16 @@ mod tests {
                             // The origin names an edge whose u gives the same duration.
                             let (t2, at) = min_time_origin_of(&axes[..k]);
                             assert_eq!(t2.to_bits(), t.to_bits());
+                            // Where every axis is one interval, the shortcut gives the same
+                            // duration, and an edge that gives it.
+                            if let Some((t3, at3)) = min_time_origin_of_intervals(axes[..k].iter().map(AxisWindows::interval)) {
+                                assert_eq!(t3.to_bits(), t.to_bits());
+                                match at3 {
+                                    usize::MAX => assert_eq!(t, 0.0),
+                                    e => assert_eq!((1.0 / axes[e / 4].edges()[e % 4]).to_bits(), t.to_bits()),
+                                }
+                                intervals += 1;
+                            }
                             if at == usize::MAX {
                                 assert_eq!(t, 0.0);
                             } else {
@@ -442,6 +513,7 @@ mod tests {
             }
         }
         assert_eq!(checked, 3 * 6usize.pow(4));
+        assert!(intervals > checked / 2 && intervals < checked, "{intervals} of {checked} moves with interval axes");
     }
 
     /// The tabulated published search gives the very same duration as the search itself, for

@@ -63,6 +63,11 @@ impl AxisStates {
         self.vals[a].len()
     }
 
+    /// Every point's states: point `i`'s on axis `a` at `i * k + a`, for `k` axes.
+    pub fn ids(&self) -> &[u8] {
+        &self.ids
+    }
+
     /// Point `i`'s states, one per axis.
     #[inline]
     pub fn of_point(&self, i: usize) -> &[u8] {

@@ -52,6 +52,12 @@ const ENERGY_TABLE_MAX: usize = 1 << 22;
 struct ExactTabulated {
     states: AxisStates,
     tables: Vec<Vec<AxisWindows>>,
+    /// `intervals[a][pair]`: the pair's [`AxisWindows::interval`], beside `tables`: an arc
+    /// whose every axis has one skips the gap search.
+    intervals: Vec<Vec<Option<(f64, usize)>>>,
+    /// `durations[a][pair]`: the interval's duration, infinite where the pair has none (what
+    /// [`tj::interval_row`] reads).
+    durations: Vec<Vec<f64>>,
     /// `edge_id[a][pair][e]`: the id of edge `e` of axis `a`'s windows for `pair` among the
     /// distinct edge values of all axes.
     edge_id: Vec<Vec<[u32; 4]>>,
@@ -108,7 +114,9 @@ impl ExactTabulated {
         } else {
             Vec::new()
         };
-        Some(ExactTabulated { states, tables, edge_id, edges, energy })
+        let intervals: Vec<Vec<_>> = tables.iter().map(|t| t.iter().map(AxisWindows::interval).collect()).collect();
+        let durations = intervals.iter().map(|t| t.iter().map(|i| i.map_or(f64::INFINITY, |(t, _)| t)).collect()).collect();
+        Some(ExactTabulated { states, tables, intervals, durations, edge_id, edges, energy })
     }
     /// `(time, energy)` of the arc from the point with states `si` to point `j`; the energy
     /// is `None` where it is not tabulated.
@@ -117,12 +125,13 @@ impl ExactTabulated {
         let sj = self.states.of_point(j);
         let k = si.len();
         let mut pair = [0usize; 3];
-        let mut axes = [self.tables[0][0]; 3];
         for a in 0..k {
             pair[a] = si[a] as usize * self.states.count(a) + sj[a] as usize;
-            axes[a] = self.tables[a][pair[a]];
         }
-        let (t, at) = tj::min_time_origin_of(&axes[..k]);
+        let (t, at) = tj::min_time_origin_of_intervals((0..k).map(|a| self.intervals[a][pair[a]])).unwrap_or_else(|| {
+            let axes: [AxisWindows; 3] = std::array::from_fn(|a| self.tables[a.min(k - 1)][pair[a.min(k - 1)]]);
+            tj::min_time_origin_of(&axes[..k])
+        });
         if self.energy.is_empty() {
             return (t, None);
         }
@@ -136,6 +145,26 @@ impl ExactTabulated {
             e += self.energy[a][pair[a] * self.edges + id];
         }
         (t, Some(e))
+    }
+    /// Row `i` of the duration matrix: every arc whose axes are all intervals in one pass
+    /// over the points' states ([`tj::interval_row`]), the others by [`ExactTabulated::arc`]'s
+    /// gap search; the diagonal 0. The same bits as `arc`, and on 6D N = 4 time the build
+    /// takes about half the time (the criterion `matrix_build` group).
+    fn time_row(&self, i: usize, tr: &mut [f64]) {
+        let si = self.states.of_point(i);
+        let k = si.len();
+        let mut rows = [[f64::INFINITY; 256]; 3];
+        for (a, row) in rows.iter_mut().enumerate().take(k) {
+            let c = self.states.count(a);
+            row[..c].copy_from_slice(&self.durations[a][si[a] as usize * c..][..c]);
+        }
+        tj::interval_row(&rows[..k], self.states.ids(), tr);
+        for (j, t) in tr.iter_mut().enumerate() {
+            if *t == f64::INFINITY && j != i {
+                *t = self.arc(si, j).0;
+            }
+        }
+        tr[i] = 0.0;
     }
 }
 
@@ -264,6 +293,7 @@ impl Tables {
 /// Fills row `i` of the time (`tr`) and, when given, energy (`er`) matrices.
 fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tables>, i: usize, tr: &mut [f64], mut er: Option<&mut [f64]>) {
     match tab {
+        Some(Tables::Exact(tab)) if er.is_none() => tab.time_row(i, tr),
         Some(Tables::Exact(tab)) => {
             let si = tab.states.of_point(i);
             fill_row_from(points, spec, i, tr, er, |j| Some(tab.arc(si, j)));
@@ -368,13 +398,16 @@ mod tests {
     }
 
     /// Rectangular grids take the tabulated path; every entry, time and energy, alone and
-    /// both at once, has the bits of the per-arc evaluation.
+    /// both at once, has the bits of the per-arc evaluation, on grids whose state pairs all
+    /// have one interval of durations (N <= 3) and on grids where some have gaps.
     #[test]
     fn tabulated_build_matches_every_arc() {
-        for (m, n) in [(2, 5), (4, 3), (6, 3)] {
+        for (m, n) in [(2, 5), (4, 3), (6, 3), (4, 4)] {
             let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
             let time = CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap();
-            assert!(ExactTabulated::new(&pts, &time).is_some(), "{m}D N={n}");
+            let tab = ExactTabulated::new(&pts, &time).unwrap();
+            let gaps = tab.intervals.iter().flatten().filter(|i| i.is_none()).count();
+            assert_eq!(gaps > 0, n > 3, "{m}D N={n}: {gaps} state pairs with gaps");
             assert_builds_match_per_arc(&pts, time);
         }
         // Past the energy tables' cap the durations stay tabulated and energy is left to the
