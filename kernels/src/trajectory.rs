@@ -222,6 +222,66 @@ pub fn interval_row(rows: &[[f64; 256]], ids: &[u8], out: &mut [f64]) {
     }
 }
 
+/// [`interval_row`] with each arc's energy beside its duration, from per-axis energy tables:
+/// `eout[j]` is the sum over the axes, in axis order from 0.0, of
+/// `energy[a][ids[j * k + a] * edges + id]`, where `id` is `edge_ids[b][ids[j * k + b]]` for
+/// the first longest axis `b` (the table entry of each axis's energy at the duration of that
+/// edge), and 0 where the duration is 0. Where `tout[j]` is left infinite (an axis with a
+/// gap) `eout[j]` is left as it was, for the caller.
+pub fn interval_row_energy(
+    rows: &[[f64; 256]],
+    edge_ids: &[[u32; 256]],
+    energy: &[&[f64]],
+    edges: usize,
+    ids: &[u8],
+    tout: &mut [f64],
+    eout: &mut [f64],
+) {
+    match rows.len() {
+        1 => energy_row::<1>(rows, edge_ids, energy, edges, ids, tout, eout),
+        2 => energy_row::<2>(rows, edge_ids, energy, edges, ids, tout, eout),
+        3 => energy_row::<3>(rows, edge_ids, energy, edges, ids, tout, eout),
+        k => panic!("interval_row_energy takes 1 to 3 axes, not {k}"),
+    }
+}
+
+#[inline(always)]
+fn energy_row<const K: usize>(
+    rows: &[[f64; 256]],
+    edge_ids: &[[u32; 256]],
+    energy: &[&[f64]],
+    edges: usize,
+    ids: &[u8],
+    tout: &mut [f64],
+    eout: &mut [f64],
+) {
+    let (rows, edge_ids, energy) = (&rows[..K], &edge_ids[..K], &energy[..K]);
+    for ((t, e), s) in tout.iter_mut().zip(eout.iter_mut()).zip(ids.chunks_exact(K)) {
+        // The first longest axis, as `min_time_origin_of_intervals` takes it.
+        let (mut tm, mut b) = (0.0, usize::MAX);
+        for a in 0..K {
+            let ta = rows[a][s[a] as usize];
+            if ta > tm {
+                (tm, b) = (ta, a);
+            }
+        }
+        *t = tm;
+        if tm == f64::INFINITY {
+            continue;
+        }
+        *e = if b == usize::MAX {
+            0.0
+        } else {
+            let id = edge_ids[b][s[b] as usize] as usize;
+            let mut sum = 0.0;
+            for a in 0..K {
+                sum += energy[a][s[a] as usize * edges + id];
+            }
+            sum
+        };
+    }
+}
+
 /// Exact energy `sum over axes of the integral of a(t)^2 over [0, T]` at duration `t`.
 #[inline]
 pub fn exact_energy(p: &[f64], q: &[f64], k: usize, t: f64) -> f64 {

@@ -58,6 +58,9 @@ struct ExactTabulated {
     /// `durations[a][pair]`: the interval's duration, infinite where the pair has none (what
     /// [`tj::interval_row`] reads).
     durations: Vec<Vec<f64>>,
+    /// `top_ids[a][pair]`: the id of the interval's edge among the distinct edge values (0
+    /// where the pair has none), for the energy tables ([`tj::interval_row_energy`]).
+    top_ids: Vec<Vec<u32>>,
     /// `edge_id[a][pair][e]`: the id of edge `e` of axis `a`'s windows for `pair` among the
     /// distinct edge values of all axes.
     edge_id: Vec<Vec<[u32; 4]>>,
@@ -116,7 +119,12 @@ impl ExactTabulated {
         };
         let intervals: Vec<Vec<_>> = tables.iter().map(|t| t.iter().map(AxisWindows::interval).collect()).collect();
         let durations = intervals.iter().map(|t| t.iter().map(|i| i.map_or(f64::INFINITY, |(t, _)| t)).collect()).collect();
-        Some(ExactTabulated { states, tables, intervals, durations, edge_id, edges, energy })
+        let top_ids = intervals
+            .iter()
+            .zip(&edge_id)
+            .map(|(t, ids)| t.iter().zip(ids).map(|(i, ids)| i.map_or(0, |(_, e)| ids[e])).collect())
+            .collect();
+        Some(ExactTabulated { states, tables, intervals, durations, top_ids, edge_id, edges, energy })
     }
     /// `(time, energy)` of the arc from the point with states `si` to point `j`; the energy
     /// is `None` where it is not tabulated.
@@ -152,19 +160,44 @@ impl ExactTabulated {
     /// takes about half the time (the criterion `matrix_build` group).
     fn time_row(&self, i: usize, tr: &mut [f64]) {
         let si = self.states.of_point(i);
-        let k = si.len();
-        let mut rows = [[f64::INFINITY; 256]; 3];
-        for (a, row) in rows.iter_mut().enumerate().take(k) {
-            let c = self.states.count(a);
-            row[..c].copy_from_slice(&self.durations[a][si[a] as usize * c..][..c]);
-        }
-        tj::interval_row(&rows[..k], self.states.ids(), tr);
+        tj::interval_row(&self.duration_rows(si)[..si.len()], self.states.ids(), tr);
         for (j, t) in tr.iter_mut().enumerate() {
             if *t == f64::INFINITY && j != i {
                 *t = self.arc(si, j).0;
             }
         }
         tr[i] = 0.0;
+    }
+    /// Row `i` of the duration (`tr`) and energy (`er`) matrices, as `time_row` with the
+    /// energy tables ([`tj::interval_row_energy`]); needs them (`energy` not empty).
+    fn energy_row(&self, i: usize, tr: &mut [f64], er: &mut [f64]) {
+        let si = self.states.of_point(i);
+        let k = si.len();
+        let mut ids = [[0u32; 256]; 3];
+        let mut energy: [&[f64]; 3] = [&[]; 3];
+        for a in 0..k {
+            let (c, at) = (self.states.count(a), si[a] as usize);
+            ids[a][..c].copy_from_slice(&self.top_ids[a][at * c..][..c]);
+            energy[a] = &self.energy[a][at * c * self.edges..][..c * self.edges];
+        }
+        tj::interval_row_energy(&self.duration_rows(si)[..k], &ids[..k], &energy[..k], self.edges, self.states.ids(), tr, er);
+        for (j, (t, e)) in tr.iter_mut().zip(er.iter_mut()).enumerate() {
+            if *t == f64::INFINITY && j != i {
+                let (tj, ej) = self.arc(si, j);
+                (*t, *e) = (tj, ej.expect("energy tables"));
+            }
+        }
+        (tr[i], er[i]) = (0.0, 0.0);
+    }
+    /// Each axis's durations from state `si[a]` to every state, in 256-entry tables (a
+    /// state indexes them without a bounds check).
+    fn duration_rows(&self, si: &[u8]) -> [[f64; 256]; 3] {
+        let mut rows = [[f64::INFINITY; 256]; 3];
+        for (a, row) in rows.iter_mut().enumerate().take(si.len()) {
+            let c = self.states.count(a);
+            row[..c].copy_from_slice(&self.durations[a][si[a] as usize * c..][..c]);
+        }
+        rows
     }
 }
 
@@ -294,6 +327,7 @@ impl Tables {
 fn fill_row(points: &Points, spec: &CostSpec, tab: Option<&Tables>, i: usize, tr: &mut [f64], mut er: Option<&mut [f64]>) {
     match tab {
         Some(Tables::Exact(tab)) if er.is_none() => tab.time_row(i, tr),
+        Some(Tables::Exact(tab)) if !tab.energy.is_empty() => tab.energy_row(i, tr, er.expect("an energy row")),
         Some(Tables::Exact(tab)) => {
             let si = tab.states.of_point(i);
             fill_row_from(points, spec, i, tr, er, |j| Some(tab.arc(si, j)));
