@@ -576,6 +576,48 @@ mod tests {
         assert!(intervals > checked / 2 && intervals < checked, "{intervals} of {checked} moves with interval axes");
     }
 
+    /// A row of durations from 256-entry per-axis tables is, arc for arc, the duration of the
+    /// gap search where every axis is an interval, and infinite (left to the caller) where
+    /// some axis is not; with 1, 2 and 3 axes.
+    #[test]
+    fn interval_rows_match_the_gap_search() {
+        let vals = [-1.0, -0.3, 0.0, 0.1, 0.7, 1.0];
+        let states: Vec<(f64, f64)> = vals.iter().flat_map(|&x| vals.iter().map(move |&v| (x, v))).collect();
+        let (mut exact, mut left) = (0, 0);
+        for (from, k) in [(0, 1), (7, 2), (20, 3), (35, 3)] {
+            // Axis a's row starts from state `from + a`; the points take every combination of
+            // states, as a grid's do.
+            let windows: Vec<Vec<AxisWindows>> = (0..k)
+                .map(|a| {
+                    let (x0, v0) = states[(from + a) % states.len()];
+                    states.iter().map(|&(x1, v1)| AxisWindows::new(x0, v0, x1, v1, 2.0)).collect()
+                })
+                .collect();
+            let mut rows = vec![[f64::INFINITY; 256]; k];
+            for (row, w) in rows.iter_mut().zip(&windows) {
+                for (r, w) in row.iter_mut().zip(w) {
+                    *r = w.interval().map_or(f64::INFINITY, |(t, _)| t);
+                }
+            }
+            let s = states.len();
+            let points = s.pow(k as u32);
+            let ids: Vec<u8> = (0..points).flat_map(|j| (0..k).map(move |a| (j / s.pow(a as u32) % s) as u8)).collect();
+            let mut out = vec![0.0; points];
+            interval_row(&rows, &ids, &mut out);
+            for (j, &t) in out.iter().enumerate() {
+                let axes: Vec<AxisWindows> = (0..k).map(|a| windows[a][ids[j * k + a] as usize]).collect();
+                if axes.iter().all(|w| w.interval().is_some()) {
+                    assert_eq!(t.to_bits(), min_time_of(&axes).to_bits(), "{k} axes, point {j}");
+                    exact += 1;
+                } else {
+                    assert_eq!(t, f64::INFINITY, "{k} axes, point {j}");
+                    left += 1;
+                }
+            }
+        }
+        assert!(exact > 1000 && left > 100, "{exact} arcs from the tables, {left} left to the gap search");
+    }
+
     /// The tabulated published search gives the very same duration as the search itself, for
     /// both schedules and 1 to 3 axes; past `hi` it says so rather than guess.
     #[test]

@@ -137,7 +137,10 @@ impl ExactTabulated {
             pair[a] = si[a] as usize * self.states.count(a) + sj[a] as usize;
         }
         let (t, at) = tj::min_time_origin_of_intervals((0..k).map(|a| self.intervals[a][pair[a]])).unwrap_or_else(|| {
-            let axes: [AxisWindows; 3] = std::array::from_fn(|a| self.tables[a.min(k - 1)][pair[a.min(k - 1)]]);
+            let mut axes = [self.tables[0][0]; 3];
+            for a in 0..k {
+                axes[a] = self.tables[a][pair[a]];
+            }
             tj::min_time_origin_of(&axes[..k])
         });
         if self.energy.is_empty() {
