@@ -30,6 +30,34 @@ pub fn build<C: ArcCost>(c: &C) -> Option<Classed> {
     Some(Classed::from_parts(idx, values, n))
 }
 
+/// The transpose of `k` (`c(i, j)` of the copy is `c(j, i)` of `k`), built over blocks of its
+/// rows in parallel: patching scans columns, which read in place cost a cache miss per entry
+/// (6D N=5: 3.0-3.2 s of patching on 2 threads).
+pub fn transposed(k: &Classed) -> Classed {
+    let n = k.len();
+    let rows = n.div_ceil(4 * rayon::current_num_threads().max(1)).max(1);
+    let mut idx = vec![0u8; n * n];
+    idx.par_chunks_mut(rows * n.max(1)).enumerate().for_each(|(b, out)| k.transpose_rows(b * rows, out));
+    k.transposed_parts(idx)
+}
+
+/// Costs that can give a transposed copy of themselves for column scans: the byte matrix
+/// ([`transposed`]); the `f64` views give none (the copy would take 8 bytes an entry).
+pub trait Transposable: ArcCost + Sized {
+    /// The transposed copy, if this kind of matrix makes one.
+    fn transposed(&self) -> Option<Self> {
+        None
+    }
+}
+
+impl Transposable for Classed {
+    fn transposed(&self) -> Option<Classed> {
+        Some(transposed(self))
+    }
+}
+impl Transposable for phasetsp_kernels::path_cost::Dense<'_> {}
+impl Transposable for phasetsp_kernels::path_cost::WithDummy<'_> {}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -54,5 +82,24 @@ mod tests {
         }
         let many: Vec<f64> = (0..n * n).map(|k| k as f64).collect();
         assert!(build(&phasetsp_kernels::path_cost::Dense { c: &many, n }).is_none());
+    }
+
+    /// The transpose, on any thread count and across tile edges (151 nodes: tiles of 64, 64
+    /// and 23), is entry for entry the matrix read the other way, with the same values.
+    #[test]
+    fn the_transpose_reads_the_matrix_the_other_way() {
+        let n = 150;
+        let m: Vec<f64> = (0..n * n).map(|k| ((k * 7919) % 89) as f64 * 0.5).collect();
+        let k = Classed::new(&WithDummy { c: &m, n }).unwrap();
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let t = pool.install(|| transposed(&k));
+            assert_eq!(t.values(), k.values());
+            for i in 0..=n {
+                for j in 0..=n {
+                    assert_eq!(t.c(i, j).to_bits(), k.c(j, i).to_bits(), "{threads} threads: ({i}, {j})");
+                }
+            }
+        }
     }
 }

@@ -10,9 +10,10 @@ use super::tour::Tour;
 use super::{ils, nearest, sample, Method, Options, SearchResult, Start, Stop};
 use crate::bound::assignment::{Assignment, NoLoops};
 use crate::error::Result;
+use crate::matrix::classed::Transposable;
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
-use phasetsp_kernels::path_cost::{ArcCost, Dense, WithDummy};
+use phasetsp_kernels::path_cost::{Dense, WithDummy};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -145,7 +146,14 @@ impl Ap {
     /// (sequential, 0.17-0.29 s at 4,097 nodes) another thread builds the candidate lists, `k`
     /// per node by reduced cost, and where the bound is loose `LOOSE_EXTRA` by plain cost too
     /// (on one thread those only when needed).
-    fn solve<C: ArcCost>(m: &CostMatrix, obj: Objective, stop: &Stop, c: &C, k: usize) -> Option<(Ap, Neighbours)> {
+    fn solve<C: Transposable>(
+        m: &CostMatrix,
+        obj: Objective,
+        stop: &Stop,
+        c: &C,
+        k: usize,
+        max_memory: Option<u128>,
+    ) -> Option<(Ap, Neighbours)> {
         // The sparse solver reads the costs in place; the dense one, and the dives, a copy.
         let big = c.len();
         let (sol, w) = if big > AP_SPARSE_MIN {
@@ -162,6 +170,15 @@ impl Ap {
             // thread: 0.17-0.29 s against 0.34-0.41 s on the 8-byte tour matrix).
             || match &w {
                 Some(w) if C::ENTRY_BYTES == 8 => super::patching::patch_counted(m.n(), obj, &Dense { c: w, n: big }, &sol),
+                // Patching reads columns: from a transposed byte copy where one fits (6D N=5
+                // time, 2 threads: 1.9-2.0 s with the copy's 0.55 s, against 3.0-3.2 s in
+                // place; the same tour).
+                None if crate::error::check_memory("", (big as u128).pow(2) * C::ENTRY_BYTES as u128, max_memory).is_ok() => {
+                    match c.transposed() {
+                        Some(ct) => super::patching::patch_counted_transposed(m.n(), obj, c, &ct, &sol),
+                        None => super::patching::patch_counted(m.n(), obj, c, &sol),
+                    }
+                }
                 _ => super::patching::patch_counted(m.n(), obj, c, &sol),
             },
             || {
@@ -305,7 +322,7 @@ fn multi_start(m: &CostMatrix, start: &Start, opt: &Options, r: usize) -> Vec<u3
 /// not knowing it was done. The result stays ILS's own path (the optimum is its `lower_bound`).
 pub const ILS_PROVE_MAX: usize = 16;
 
-fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options, t0: Instant) -> Result<SearchResult> {
+fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Method, opt: &Options, t0: Instant) -> Result<SearchResult> {
     let n = m.n();
     // Held-Karp's table grows with the free nodes: all of them for a path, n - 1 for a tour.
     let free = if obj == Objective::Path { n } else { n - 1 };
@@ -335,7 +352,7 @@ fn solve_with<C: ArcCost>(m: &CostMatrix, c: &C, obj: Objective, method: Method,
     // The dense solver's tour matrix is a copy of the whole matrix: an optimisation, left out
     // where it does not fit (the sparse solver reads the costs in place).
     let ap_fits = c.len() > AP_SPARSE_MIN || crate::matrix::build::check_copies("", c.len(), 1, opt.max_memory).is_ok();
-    let (ap, nb) = match if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k) } else { None } {
+    let (ap, nb) = match if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k, opt.max_memory) } else { None } {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
@@ -572,7 +589,7 @@ mod tests {
         let n = 40;
         let data = int_matrix(n, 50, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(6));
         let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
-        let (ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8).unwrap();
+        let (ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8, None).unwrap();
         let nn = 16 * (n as u64).pow(2) / 2;
         for method in [Method::TwoOpt, Method::OrOpt] {
             let r = solve(&m, Objective::Path, method, &Options { iterations: Some(0), ..Options::default() }).unwrap();
@@ -594,7 +611,7 @@ mod tests {
         let n = 40;
         let data = int_matrix(n, 50, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5));
         let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
-        let (mut ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8).unwrap();
+        let (mut ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8, None).unwrap();
         ap.patched = (0..n as u32).collect();
         let cost = |p: &[u32]| path::cost(&m, Objective::Path, p);
         let (timely, reads) = starts(&m, Objective::Path, &Start::Nn, &Options::default(), 2, Some(&ap)).unwrap();

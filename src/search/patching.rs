@@ -28,6 +28,20 @@ pub fn patch<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> Ve
 
 /// [`patch`], with the arc-cost reads it made.
 pub fn patch_counted<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignment) -> (Vec<u32>, u64) {
+    patch_by(n, obj, w, |a, j| w.c(a, j), ap)
+}
+
+/// [`patch_counted`] with the transpose of `w` beside it (`wt.c(j, a)` is `w.c(a, j)`): every
+/// exchange reads one cost from the row of the node outside the main cycle and one from a
+/// column, which the transpose turns into a row. The same tour and reads; at 15,626 nodes
+/// (6D N=5 time, the byte matrices) the column reads in place were a cache miss each.
+pub fn patch_counted_transposed<C: ArcCost>(n: usize, obj: Objective, w: &C, wt: &C, ap: &Assignment) -> (Vec<u32>, u64) {
+    patch_by(n, obj, w, |a, j| wt.c(j, a), ap)
+}
+
+/// Patching with `col(a, j)` for `w.c(a, j)` where `j` is fixed and `a` runs over the main
+/// cycle.
+fn patch_by<C: ArcCost>(n: usize, obj: Objective, w: &C, col: impl Fn(usize, usize) -> f64 + Sync, ap: &Assignment) -> (Vec<u32>, u64) {
     let big = w.len();
     let mut reads = big as u64;
     let mut succ = ap.successors();
@@ -44,7 +58,7 @@ pub fn patch_counted<C: ArcCost>(n: usize, obj: Objective, w: &C, ap: &Assignmen
     // Exchanging a -> a' and b -> b' for a -> b' and b -> a' merges b's cycle into a's. The
     // arcs kept, `arc[v]` = c(v, succ[v]), save two of its four random reads.
     let mut arc: Vec<f64> = (0..big).map(|v| w.c(v, succ[v])).collect();
-    let gain = |succ: &[usize], arc: &[f64], a: usize, b: usize| w.c(a, succ[b]) + w.c(b, succ[a]) - arc[a] - arc[b];
+    let gain = |succ: &[usize], arc: &[f64], a: usize, b: usize| col(a, succ[b]) + w.c(b, succ[a]) - arc[a] - arc[b];
     // best[b]: the cheapest exchange of outside node b with a node of the main cycle. Kept up to
     // date as the main cycle grows, so the whole patching costs O(n^2), not O(n^2) per merge.
     let mut best = vec![(f64::INFINITY, usize::MAX); big];
@@ -108,6 +122,26 @@ fn outside(best: &mut [(f64, usize)], inmain: &[bool], f: impl Fn(usize, &mut (f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Patching with the transposed copy beside the costs reads the same exchanges: the same
+    /// tour and the same count of reads, on byte matrices with many subtours to merge.
+    #[test]
+    fn the_transposed_copy_patches_alike() {
+        use phasetsp_kernels::classed::Classed;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(12);
+        for n in [30, 150] {
+            let w: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..12) as f64 * 0.25 }).collect();
+            let ap = Assignment::solve(n, &w).unwrap();
+            assert!(cycles(&ap.successors()).len() > 3, "n = {n}: too few subtours to patch");
+            let k = Classed::new(&Dense { c: &w, n }).unwrap();
+            let kt = crate::matrix::classed::transposed(&k);
+            for obj in [Objective::Tour, Objective::Path] {
+                let real = if obj == Objective::Path { n - 1 } else { n };
+                assert_eq!(patch_counted(real, obj, &k, &ap), patch_counted_transposed(real, obj, &k, &kt, &ap), "n = {n}, {obj:?}");
+            }
+        }
+    }
 
     /// Past `PARALLEL_MIN` nodes the scan touches exactly the nodes outside the main cycle,
     /// each once, and sums what they return, as the sequential scan does, on any thread count.
