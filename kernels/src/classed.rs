@@ -131,6 +131,32 @@ impl Classed {
     pub fn values(&self) -> &[f64] {
         &self.table[..self.count]
     }
+
+    /// Rows `first..` of the transpose into `out` (whole rows of `n` indices): `out[r * n + c]`
+    /// is the index of `c -> first + r`. Tiles of 64 x 64 read and write a cache line at a
+    /// time; a caller's threads take blocks of rows ([`Classed::transposed_parts`] joins them).
+    pub fn transpose_rows(&self, first: usize, out: &mut [u8]) {
+        const TILE: usize = 64;
+        let n = self.n;
+        let rows = out.len() / n.max(1);
+        for r0 in (0..rows).step_by(TILE) {
+            for c0 in (0..n).step_by(TILE) {
+                for r in r0..(r0 + TILE).min(rows) {
+                    let dst = &mut out[r * n + c0..r * n + (c0 + TILE).min(n)];
+                    for (k, d) in dst.iter_mut().enumerate() {
+                        *d = self.idx[(c0 + k) * n + first + r];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The transpose from its rows as [`Classed::transpose_rows`] filled them (`idx`, all
+    /// `n x n` of them): the same table of values.
+    pub fn transposed_parts(&self, idx: Vec<u8>) -> Classed {
+        assert_eq!(idx.len(), self.n * self.n, "a transpose of n = {}", self.n);
+        Classed { idx, table: self.table.clone(), count: self.count, n: self.n }
+    }
 }
 
 impl ArcCost for Classed {
