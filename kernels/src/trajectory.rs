@@ -176,95 +176,74 @@ pub fn min_time_origin_of(axes: &[AxisWindows]) -> (f64, usize) {
     }
 }
 
-/// [`min_time_origin_of`] from every axis's [`AxisWindows::interval`] (`None` where some axis
-/// has none): no gap lies below the smallest top, so the longest of the axes' own durations
-/// is the arc's, bit for bit (`1 / min u = max 1 / u` under rounding), with no gap search and
-/// no division. The origin is the first longest axis's edge, one whose `u` gives the same
-/// duration (`usize::MAX` when the duration is 0). The rectangular grids' matrix build reads
-/// most of its arcs this way.
+/// The first longest of the axes' own durations ([`AxisWindows::interval`], infinite for an
+/// axis with a gap below its top) and its axis (`usize::MAX` when every duration is 0). Where
+/// every duration is finite, no gap lies below the smallest top, so this is the arc's duration
+/// bit for bit (`1 / min u = max 1 / u` under rounding), with no gap search and no division,
+/// and the axis's interval edge gives it. An infinite result leaves the arc to the gap search.
 #[inline(always)]
-pub fn min_time_origin_of_intervals(axes: impl IntoIterator<Item = Option<(f64, usize)>>) -> Option<(f64, usize)> {
+pub fn longest_axis(durations: impl IntoIterator<Item = f64>) -> (f64, usize) {
     let (mut t, mut at) = (0.0, usize::MAX);
-    for (a, axis) in axes.into_iter().enumerate() {
-        let (ta, e) = axis?;
+    for (a, ta) in durations.into_iter().enumerate() {
         if ta > t {
-            (t, at) = (ta, 4 * a + e);
+            (t, at) = (ta, a);
         }
     }
-    Some((t, at))
+    (t, at)
 }
 
 /// One row of a duration matrix on a grid whose axes take at most 256 states each: `out[j]`
-/// is the longest of `rows[a][ids[j * k + a]]` over the `k = rows.len()` axes (1 to 3), each
-/// entry an axis's own duration from the row's state ([`AxisWindows::interval`]), or infinite
-/// where that state pair has a gap below its top. Where no axis has one this is the arc's
-/// duration, bit for bit ([`min_time_origin_of_intervals`]); an infinite entry is left for
-/// the caller to fill by the gap search. The tables hold 256 entries so that a state indexes
-/// them without a bounds check.
+/// is [`longest_axis`] of `rows[a][ids[j * k + a]]` over the `k = rows.len()` axes (1 to 3),
+/// each entry an axis's own duration from the row's state, infinite where that state pair has
+/// a gap below its top: the arc's duration, or infinite for the caller to fill by the gap
+/// search. The tables hold 256 entries so that a state indexes them without a bounds check.
 pub fn interval_row(rows: &[[f64; 256]], ids: &[u8], out: &mut [f64]) {
-    match rows {
-        [r0] => {
-            for (o, s) in out.iter_mut().zip(ids) {
-                *o = r0[*s as usize];
-            }
-        }
-        [r0, r1] => {
-            for (o, s) in out.iter_mut().zip(ids.chunks_exact(2)) {
-                *o = r0[s[0] as usize].max(r1[s[1] as usize]);
-            }
-        }
-        [r0, r1, r2] => {
-            for (o, s) in out.iter_mut().zip(ids.chunks_exact(3)) {
-                *o = r0[s[0] as usize].max(r1[s[1] as usize]).max(r2[s[2] as usize]);
-            }
-        }
-        _ => panic!("interval_row takes 1 to 3 axes, not {}", rows.len()),
+    match rows.len() {
+        1 => durations_row::<1>(rows, ids, out),
+        2 => durations_row::<2>(rows, ids, out),
+        3 => durations_row::<3>(rows, ids, out),
+        k => panic!("interval_row takes 1 to 3 axes, not {k}"),
     }
 }
 
-/// [`interval_row`] with each arc's energy beside its duration, from per-axis energy tables:
-/// `eout[j]` is the sum over the axes, in axis order from 0.0, of
-/// `energy[a][ids[j * k + a] * edges + id]`, where `id` is `edge_ids[b][ids[j * k + b]]` for
-/// the first longest axis `b` (the table entry of each axis's energy at the duration of that
-/// edge), and 0 where the duration is 0. Where `tout[j]` is left infinite (an axis with a
-/// gap) `eout[j]` is left as it was, for the caller.
-pub fn interval_row_energy(
-    rows: &[[f64; 256]],
-    edge_ids: &[[u32; 256]],
-    energy: &[&[f64]],
-    edges: usize,
-    ids: &[u8],
-    tout: &mut [f64],
-    eout: &mut [f64],
-) {
+#[inline(always)]
+fn durations_row<const K: usize>(rows: &[[f64; 256]], ids: &[u8], out: &mut [f64]) {
+    let rows = &rows[..K];
+    for (o, s) in out.iter_mut().zip(ids.chunks_exact(K)) {
+        *o = longest_axis((0..K).map(|a| rows[a][s[a] as usize])).0;
+    }
+}
+
+/// One row's per-axis energy tables for [`interval_row_energy`]: `terms[a][s * edges + id]`
+/// is axis `a`'s energy from the row's state to state `s` at the duration of edge value `id`,
+/// and `edge_ids[a][s]` the id of that pair's interval edge.
+pub struct EnergyTables<'a> {
+    /// Per axis, by state: the id of the interval's edge among the distinct edge values.
+    pub edge_ids: &'a [[u32; 256]],
+    /// Per axis, by state and edge id: the axis's energy.
+    pub terms: &'a [&'a [f64]],
+    /// Number of distinct edge values.
+    pub edges: usize,
+}
+
+/// [`interval_row`] with each arc's energy beside its duration: `eout[j]` is the sum over the
+/// axes, in axis order from 0.0, of their `terms` at the edge id of the first longest axis,
+/// and 0 where the duration is 0. Where `tout[j]` is left infinite (an axis with a gap)
+/// `eout[j]` is left as it was, for the caller.
+pub fn interval_row_energy(rows: &[[f64; 256]], en: &EnergyTables<'_>, ids: &[u8], tout: &mut [f64], eout: &mut [f64]) {
     match rows.len() {
-        1 => energy_row::<1>(rows, edge_ids, energy, edges, ids, tout, eout),
-        2 => energy_row::<2>(rows, edge_ids, energy, edges, ids, tout, eout),
-        3 => energy_row::<3>(rows, edge_ids, energy, edges, ids, tout, eout),
+        1 => energy_row::<1>(rows, en, ids, tout, eout),
+        2 => energy_row::<2>(rows, en, ids, tout, eout),
+        3 => energy_row::<3>(rows, en, ids, tout, eout),
         k => panic!("interval_row_energy takes 1 to 3 axes, not {k}"),
     }
 }
 
 #[inline(always)]
-fn energy_row<const K: usize>(
-    rows: &[[f64; 256]],
-    edge_ids: &[[u32; 256]],
-    energy: &[&[f64]],
-    edges: usize,
-    ids: &[u8],
-    tout: &mut [f64],
-    eout: &mut [f64],
-) {
-    let (rows, edge_ids, energy) = (&rows[..K], &edge_ids[..K], &energy[..K]);
+fn energy_row<const K: usize>(rows: &[[f64; 256]], en: &EnergyTables<'_>, ids: &[u8], tout: &mut [f64], eout: &mut [f64]) {
+    let (rows, edge_ids, terms) = (&rows[..K], &en.edge_ids[..K], &en.terms[..K]);
     for ((t, e), s) in tout.iter_mut().zip(eout.iter_mut()).zip(ids.chunks_exact(K)) {
-        // The first longest axis, as `min_time_origin_of_intervals` takes it.
-        let (mut tm, mut b) = (0.0, usize::MAX);
-        for a in 0..K {
-            let ta = rows[a][s[a] as usize];
-            if ta > tm {
-                (tm, b) = (ta, a);
-            }
-        }
+        let (tm, b) = longest_axis((0..K).map(|a| rows[a][s[a] as usize]));
         *t = tm;
         if tm == f64::INFINITY {
             continue;
@@ -275,7 +254,7 @@ fn energy_row<const K: usize>(
             let id = edge_ids[b][s[b] as usize] as usize;
             let mut sum = 0.0;
             for a in 0..K {
-                sum += energy[a][s[a] as usize * edges + id];
+                sum += terms[a][s[a] as usize * en.edges + id];
             }
             sum
         };
@@ -553,11 +532,12 @@ mod tests {
                             assert_eq!(t2.to_bits(), t.to_bits());
                             // Where every axis is one interval, the shortcut gives the same
                             // duration, and an edge that gives it.
-                            if let Some((t3, at3)) = min_time_origin_of_intervals(axes[..k].iter().map(AxisWindows::interval)) {
+                            if let Some(tops) = axes[..k].iter().map(AxisWindows::interval).collect::<Option<Vec<_>>>() {
+                                let (t3, b) = longest_axis(tops.iter().map(|&(ta, _)| ta));
                                 assert_eq!(t3.to_bits(), t.to_bits());
-                                match at3 {
+                                match b {
                                     usize::MAX => assert_eq!(t, 0.0),
-                                    e => assert_eq!((1.0 / axes[e / 4].edges()[e % 4]).to_bits(), t.to_bits()),
+                                    b => assert_eq!((1.0 / axes[b].edges()[tops[b].1]).to_bits(), t.to_bits()),
                                 }
                                 intervals += 1;
                             }

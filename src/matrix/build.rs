@@ -52,11 +52,9 @@ const ENERGY_TABLE_MAX: usize = 1 << 22;
 struct ExactTabulated {
     states: AxisStates,
     tables: Vec<Vec<AxisWindows>>,
-    /// `intervals[a][pair]`: the pair's [`AxisWindows::interval`], beside `tables`: an arc
-    /// whose every axis has one skips the gap search.
-    intervals: Vec<Vec<Option<(f64, usize)>>>,
-    /// `durations[a][pair]`: the interval's duration, infinite where the pair has none (what
-    /// [`tj::interval_row`] reads).
+    /// `durations[a][pair]`: the duration of the pair's [`AxisWindows::interval`], infinite
+    /// where it has none: an arc whose every axis has one skips the gap search
+    /// ([`tj::longest_axis`]).
     durations: Vec<Vec<f64>>,
     /// `top_ids[a][pair]`: the id of the interval's edge among the distinct edge values (0
     /// where the pair has none), for the energy tables ([`tj::interval_row_energy`]).
@@ -124,7 +122,7 @@ impl ExactTabulated {
             .zip(&edge_id)
             .map(|(t, ids)| t.iter().zip(ids).map(|(i, ids)| i.map_or(0, |(_, e)| ids[e])).collect())
             .collect();
-        Some(ExactTabulated { states, tables, intervals, durations, top_ids, edge_id, edges, energy })
+        Some(ExactTabulated { states, tables, durations, top_ids, edge_id, edges, energy })
     }
     /// `(time, energy)` of the arc from the point with states `si` to point `j`; the energy
     /// is `None` where it is not tabulated.
@@ -136,20 +134,24 @@ impl ExactTabulated {
         for a in 0..k {
             pair[a] = si[a] as usize * self.states.count(a) + sj[a] as usize;
         }
-        let (t, at) = tj::min_time_origin_of_intervals((0..k).map(|a| self.intervals[a][pair[a]])).unwrap_or_else(|| {
+        // The id of the edge value that sets the duration (`None`: the duration is 0).
+        let (t, b) = tj::longest_axis((0..k).map(|a| self.durations[a][pair[a]]));
+        let (t, id) = if t < f64::INFINITY {
+            (t, (b != usize::MAX).then(|| self.top_ids[b][pair[b]]))
+        } else {
             let mut axes = [self.tables[0][0]; 3];
             for a in 0..k {
                 axes[a] = self.tables[a][pair[a]];
             }
-            tj::min_time_origin_of(&axes[..k])
-        });
+            let (t, at) = tj::min_time_origin_of(&axes[..k]);
+            (t, (at != usize::MAX).then(|| self.edge_id[at / 4][pair[at / 4]][at % 4]))
+        };
         if self.energy.is_empty() {
             return (t, None);
         }
-        if at == usize::MAX {
+        let Some(id) = id.map(|id| id as usize) else {
             return (t, Some(0.0));
-        }
-        let id = self.edge_id[at / 4][pair[at / 4]][at % 4] as usize;
+        };
         // Summed in exact_energy's order, from 0.0: the same bits.
         let mut e = 0.0;
         for a in 0..k {
@@ -183,7 +185,8 @@ impl ExactTabulated {
             ids[a][..c].copy_from_slice(&self.top_ids[a][at * c..][..c]);
             energy[a] = &self.energy[a][at * c * self.edges..][..c * self.edges];
         }
-        tj::interval_row_energy(&self.duration_rows(si)[..k], &ids[..k], &energy[..k], self.edges, self.states.ids(), tr, er);
+        let en = tj::EnergyTables { edge_ids: &ids[..k], terms: &energy[..k], edges: self.edges };
+        tj::interval_row_energy(&self.duration_rows(si)[..k], &en, self.states.ids(), tr, er);
         for (j, (t, e)) in tr.iter_mut().zip(er.iter_mut()).enumerate() {
             if *t == f64::INFINITY && j != i {
                 let (tj, ej) = self.arc(si, j);
@@ -443,7 +446,7 @@ mod tests {
             let pts = Points::grid(m, n, GridKind::Rect, 0, None).unwrap();
             let time = CostSpec::new(Model::Exact, CostKind::Time, 2.0).unwrap();
             let tab = ExactTabulated::new(&pts, &time).unwrap();
-            let gaps = tab.intervals.iter().flatten().filter(|i| i.is_none()).count();
+            let gaps = tab.durations.iter().flatten().filter(|t| t.is_infinite()).count();
             assert_eq!(gaps > 0, n > 3, "{m}D N={n}: {gaps} state pairs with gaps");
             assert_builds_match_per_arc(&pts, time);
         }
