@@ -135,7 +135,7 @@ impl AxisWindows {
     /// The axis alone's minimum duration and the edge that sets it (0 or 2, as in
     /// [`edges`](Self::edges)) where its feasible `u` is one interval `[0, top]`; `None` where
     /// a gap of either window lies below the smaller top. Axes of this kind set an arc's
-    /// duration without the gap search ([`min_time_origin_of_intervals`]): on the 6D
+    /// duration without the gap search ([`longest_axis`]): on the 6D
     /// rectangular grids 601 of 625 state pairs per axis at N = 5, and all of them at N <= 3.
     #[inline]
     pub fn interval(&self) -> Option<(f64, usize)> {
