@@ -297,7 +297,7 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
 /// (their first wave, one path per thread, always runs).
 pub const NN_SHARE: f64 = 0.3;
 
-/// Runs per batch of multi-start 2-opt and Or-opt ([`multi_start`]).
+/// Runs per batch of multi-start 2-opt and Or-opt (`multi_start`, private).
 pub const MULTI_BATCH: usize = 8;
 /// Separates the multi-start runs' random streams from other methods' under one seed.
 const MULTI_SALT: u64 = 0x3A17;
