@@ -11,7 +11,7 @@ use phasetsp::space::{GridKind, Points};
 use phasetsp_kernels::classed::Classed;
 use phasetsp_kernels::delta::{self, Piece, Prefix};
 use phasetsp_kernels::enumerate::enumerate;
-use phasetsp_kernels::path_cost::{path_cost, ArcCost, Dense};
+use phasetsp_kernels::path_cost::{path_cost, ArcCost, Dense, WithDummy};
 use std::hint::black_box;
 
 fn spec(model: Model, cost: CostKind) -> CostSpec {
@@ -215,5 +215,24 @@ fn prefix_update(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, matrix_build, arc_time, kernels, prefix_update);
+/// The byte matrix's transpose (patching's column copy) on one thread: 6D N=4 time, 4,097
+/// nodes, 16.8 MB each way.
+fn transpose(c: &mut Criterion) {
+    let m = build(&Points::grid(6, 4, GridKind::Rect, 0, None).unwrap(), &spec(Model::Exact, CostKind::Time), None).unwrap();
+    let k = Classed::new(&WithDummy { c: m.data(), n: m.n() }).unwrap();
+    let big = k.len();
+    let mut out = vec![0u8; big * big];
+    let mut g = c.benchmark_group("transpose");
+    g.sample_size(20);
+    g.throughput(Throughput::Elements((big * big) as u64));
+    g.bench_function("classed_6D_N4", |b| {
+        b.iter(|| {
+            k.transpose_rows(0, &mut out);
+            black_box(out[big + 1])
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, matrix_build, arc_time, kernels, prefix_update, transpose);
 criterion_main!(benches);
