@@ -172,7 +172,7 @@ impl Ap {
                 Some(w) if C::ENTRY_BYTES == 8 => super::patching::patch_counted(m.n(), obj, &Dense { c: w, n: big }, &sol),
                 // Patching reads columns: from a transposed byte copy where one fits (6D N=5
                 // time, 2 threads: 1.9-2.0 s with the copy's 0.55 s, against 3.0-3.2 s in
-                // place; the same tour).
+                // place; the same tour; the copy in 8 x 8 blocks since b3474c1, 0.2-0.25 s).
                 None if crate::error::check_memory("", (big as u128).pow(2) * C::ENTRY_BYTES as u128, max_memory).is_ok() => {
                     match c.transposed() {
                         Some(ct) => super::patching::patch_counted_transposed(m.n(), obj, c, &ct, &sol),
