@@ -3,10 +3,18 @@
 /// Cheapest entry of `row` among `cand`: `(cost, position in cand)`. `cand` must be non-empty.
 #[inline]
 pub fn argmin(row: &[f64], cand: &[u32]) -> (f64, usize) {
+    argmin_by(cand, |j| row[j as usize])
+}
+
+/// [`argmin`] with the row's costs read through `cost(j)`: a byte-index row and its table of
+/// values, which at 15,625 points and more keep a step's scattered reads to an eighth of the
+/// memory (the same values, so the same results).
+#[inline]
+pub fn argmin_by(cand: &[u32], cost: impl Fn(u32) -> f64) -> (f64, usize) {
     let mut best = f64::INFINITY;
     let mut at = 0;
     for (p, &j) in cand.iter().enumerate() {
-        let v = row[j as usize];
+        let v = cost(j);
         if v < best {
             best = v;
             at = p;
@@ -19,10 +27,16 @@ pub fn argmin(row: &[f64], cand: &[u32]) -> (f64, usize) {
 /// `|row[j] - cmin| < tol * cmin` (the published strict rule). Written into `out`.
 #[inline]
 pub fn ties(row: &[f64], cand: &[u32], cmin: f64, tol: f64, out: &mut Vec<u32>) {
+    ties_by(cand, |j| row[j as usize], cmin, tol, out)
+}
+
+/// [`ties`] with the row's costs read through `cost(j)` (as [`argmin_by`]).
+#[inline]
+pub fn ties_by(cand: &[u32], cost: impl Fn(u32) -> f64, cmin: f64, tol: f64, out: &mut Vec<u32>) {
     out.clear();
     let lim = tol * cmin;
     for (p, &j) in cand.iter().enumerate() {
-        let v = row[j as usize];
+        let v = cost(j);
         if v == cmin || (v - cmin).abs() < lim {
             out.push(p as u32);
         }

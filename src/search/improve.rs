@@ -249,10 +249,18 @@ fn auto_start(method: Method, ap: Option<&Ap>, plateau: bool, n: usize) -> Start
 
 /// The start of every run, and the arc-cost reads that made them (a nearest-neighbour path
 /// reads half the matrix); `start` is resolved (`Auto` means `Nn` here).
-fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: usize, ap: Option<&Ap>) -> Result<(Vec<Vec<u32>>, u64)> {
+fn starts<C: phasetsp_kernels::path_cost::ArcCost>(
+    m: &CostMatrix,
+    c: &C,
+    obj: Objective,
+    start: &Start,
+    opt: &Options,
+    runs: usize,
+    ap: Option<&Ap>,
+) -> Result<(Vec<Vec<u32>>, u64)> {
     Ok(match start {
         Start::Mixed => {
-            let (mut v, reads) = starts(m, obj, &Start::Nn, opt, 1, ap)?;
+            let (mut v, reads) = starts(m, c, obj, &Start::Nn, opt, 1, ap)?;
             let nn = v.pop().expect("one start");
             ((0..runs).map(|r| if r % 2 == 0 { nn.clone() } else { sample::random_order(m.n(), opt.seed, r as u64) }).collect(), reads)
         }
@@ -283,7 +291,10 @@ fn starts(m: &CostMatrix, obj: Objective, start: &Start, opt: &Options, runs: us
             }
             .clamp(1, m.n());
             // Under a deadline the paths stop at `NN_SHARE` of the time left (one wave at least).
-            let (nn, made) = nearest::best_start_within(m, obj, opt, k, &opt.stop.share(NN_SHARE));
+            // The paths read the byte matrix where there is one: each step's scattered reads
+            // then touch an eighth of the memory (the same paths).
+            let bytes = (C::ENTRY_BYTES == 1).then_some(c);
+            let (nn, made) = nearest::best_start_within(m, bytes, obj, opt, k, &opt.stop.share(NN_SHARE));
             let best = match ap {
                 Some(a) if path::cost(m, obj, &a.patched) < path::cost(m, obj, &nn) => a.patched.clone(),
                 _ => nn,
@@ -374,7 +385,7 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
     // (as many seeds better as worse); the TSPLIB instances stay optimal at 1 s on 1 and 2
     // threads.
     let nb = if nb.prune { nb.by_cost() } else { nb };
-    let (mut init, start_reads) = starts(m, obj, &start, opt, runs, ap.as_ref())?;
+    let (mut init, start_reads) = starts(m, c, obj, &start, opt, runs, ap.as_ref())?;
     setup += start_reads;
     // 2-opt and Or-opt runs after the first start from randomised starts: from one start every
     // run would reach the same local optimum.
@@ -614,13 +625,14 @@ mod tests {
         let (mut ap, _) = Ap::solve(&m, Objective::Path, &Stop::new(), &WithDummy { c: m.data(), n }, 8, None).unwrap();
         ap.patched = (0..n as u32).collect();
         let cost = |p: &[u32]| path::cost(&m, Objective::Path, p);
-        let (timely, reads) = starts(&m, Objective::Path, &Start::Nn, &Options::default(), 2, Some(&ap)).unwrap();
+        let w = WithDummy { c: m.data(), n };
+        let (timely, reads) = starts(&m, &w, Objective::Path, &Start::Nn, &Options::default(), 2, Some(&ap)).unwrap();
         assert!(cost(&timely[0]) < cost(&ap.patched));
         // 16 NN paths, half the matrix each.
         assert_eq!(reads, 16 * 40 * 40 / 2);
         let late = Stop::new();
         late.interrupt();
-        let got = starts(&m, Objective::Path, &Start::Nn, &Options { stop: late, ..Options::default() }, 3, Some(&ap)).unwrap();
+        let got = starts(&m, &w, Objective::Path, &Start::Nn, &Options { stop: late, ..Options::default() }, 3, Some(&ap)).unwrap();
         assert_eq!(got, (vec![ap.patched.clone(); 3], 0));
     }
 

@@ -11,7 +11,8 @@ use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
 use crate::stats::distribution::summarize;
-use phasetsp_kernels::nearest::{argmin, ties};
+use phasetsp_kernels::nearest::{argmin_by, ties_by};
+use phasetsp_kernels::path_cost::{ArcCost, Dense};
 use rand::Rng;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -20,17 +21,38 @@ const SALT: u64 = 0x4E_4E00;
 
 /// One nearest-neighbour run from `start`. Adds each step's tie-set size to `hist`.
 pub fn run_from(m: &CostMatrix, start: u32, tol: f64, rng: &mut impl Rng, hist: &mut Vec<u64>) -> Vec<u32> {
-    let n = m.n();
+    run_by(m.n(), start, tol, rng, hist, |i| {
+        let row = m.row(i as usize);
+        move |j: u32| row[j as usize]
+    })
+}
+
+/// [`run_from`] over the first `n` nodes of `c`, whose costs are `m`'s (a dummy node after
+/// them is never visited): the byte-index matrix gives the same path from an eighth of the
+/// reads' memory.
+pub fn run_on<C: ArcCost>(c: &C, n: usize, start: u32, tol: f64, rng: &mut impl Rng, hist: &mut Vec<u64>) -> Vec<u32> {
+    run_by(n, start, tol, rng, hist, |i| move |j: u32| c.c(i as usize, j as usize))
+}
+
+/// The run itself, with row `i`'s costs read through `row_of(i)`.
+fn run_by<R: Fn(u32) -> f64 + Copy>(
+    n: usize,
+    start: u32,
+    tol: f64,
+    rng: &mut impl Rng,
+    hist: &mut Vec<u64>,
+    row_of: impl Fn(u32) -> R,
+) -> Vec<u32> {
     let mut cand: Vec<u32> = (0..n as u32).filter(|&j| j != start).collect();
     let mut order = Vec::with_capacity(n);
     order.push(start);
     let mut cur = start;
     let mut tie = Vec::new();
     while !cand.is_empty() {
-        let row = m.row(cur as usize);
-        let (cmin, at) = argmin(row, &cand);
+        let row = row_of(cur);
+        let (cmin, at) = argmin_by(&cand, row);
         let pick = if tol > 0.0 || cand.len() > 1 {
-            ties(row, &cand, cmin, tol, &mut tie);
+            ties_by(&cand, row, cmin, tol, &mut tie);
             let s = tie.len();
             if hist.len() <= s {
                 hist.resize(s + 1, 0);
@@ -66,18 +88,30 @@ pub fn start_points(n: usize, runs: usize, rule: NnStarts, seed: u64) -> Vec<u32
 
 /// Runs of nearest neighbour: `(costs, best order, tie histogram)`.
 pub fn runs(m: &CostMatrix, obj: Objective, starts: &[u32], tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
-    runs_numbered(m, obj, starts, 0, tol, seed)
+    runs_numbered(m, None::<&Dense>, obj, starts, 0, tol, seed)
 }
 
-/// [`runs`] for runs numbered from `first` (run `first + r` starts at `starts[r]`).
-fn runs_numbered(m: &CostMatrix, obj: Objective, starts: &[u32], first: usize, tol: f64, seed: u64) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
+/// [`runs`] for runs numbered from `first` (run `first + r` starts at `starts[r]`), reading
+/// `m`'s costs from `c` where given (as [`run_on`]), else from `m`'s rows.
+fn runs_numbered<C: ArcCost>(
+    m: &CostMatrix,
+    c: Option<&C>,
+    obj: Objective,
+    starts: &[u32],
+    first: usize,
+    tol: f64,
+    seed: u64,
+) -> (Vec<f64>, Vec<u32>, Vec<u64>) {
     let out: Vec<(f64, Vec<u32>, Vec<u64>)> = starts
         .par_iter()
         .enumerate()
         .map(|(r, &s)| {
             let mut rng = task_rng(seed ^ SALT, (first + r) as u64);
             let mut hist = Vec::new();
-            let order = run_from(m, s, tol, &mut rng, &mut hist);
+            let order = match c {
+                Some(c) => run_on(c, m.n(), s, tol, &mut rng, &mut hist),
+                None => run_from(m, s, tol, &mut rng, &mut hist),
+            };
             (path::cost(m, obj, &order), order, hist)
         })
         .collect();
@@ -142,14 +176,23 @@ fn until_deadline(m: &CostMatrix, obj: Objective, opt: &Options) -> (RunLog, Vec
 /// The best pure nearest-neighbour order (no tie randomisation) over `k` starts spread evenly
 /// over the points (all of them when `k >= n`): a start of the improvement methods.
 pub fn best_start(m: &CostMatrix, obj: Objective, opt: &Options, k: usize) -> Vec<u32> {
-    best_start_within(m, obj, opt, k, &super::Stop::new()).0
+    let (order, _) = best_start_within(m, None::<&Dense>, obj, opt, k, &super::Stop::new());
+    order
 }
 
 /// [`best_start`], with the number of paths made: under a deadline the starts run in waves
 /// of the thread count, and none starts once `stop` has fired (the first always runs). The
 /// paths made are those of [`best_start`]'s first starts. At 15,625 points one path reads
-/// 1 GB of costs, 0.25 s: 16 of them took 4 s of a 2 s budget.
-pub fn best_start_within(m: &CostMatrix, obj: Objective, opt: &Options, k: usize, stop: &super::Stop) -> (Vec<u32>, usize) {
+/// 1 GB of costs, 0.25 s: 16 of them took 4 s of a 2 s budget. The costs are read from `c`
+/// where given, the byte-index matrix (as [`run_on`]: the same paths), else from `m`.
+pub fn best_start_within<C: ArcCost>(
+    m: &CostMatrix,
+    c: Option<&C>,
+    obj: Objective,
+    opt: &Options,
+    k: usize,
+    stop: &super::Stop,
+) -> (Vec<u32>, usize) {
     let n = m.n();
     let k = k.clamp(1, n);
     let starts: Vec<u32> = (0..k).map(|i| (i * n / k) as u32).collect();
@@ -161,7 +204,7 @@ pub fn best_start_within(m: &CostMatrix, obj: Objective, opt: &Options, k: usize
         if made > 0 && stop.done() {
             break;
         }
-        let (costs, order, _) = runs_numbered(m, obj, chunk, made, 0.0, opt.seed);
+        let (costs, order, _) = runs_numbered(m, c, obj, chunk, made, 0.0, opt.seed);
         let cost = costs.iter().copied().fold(f64::INFINITY, f64::min);
         // Strictly lower only: among equal costs the first start's path, as in one wave.
         if best.as_ref().is_none_or(|(b, _)| cost < *b) {
@@ -227,12 +270,41 @@ mod tests {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
                 let far = crate::search::Stop::new().with_deadline(3600.0);
-                assert_eq!(best_start_within(&m, Objective::Path, &opt, k, &far), (all.clone(), k), "{threads} threads");
+                assert_eq!(best_start_within(&m, None::<&Dense>, Objective::Path, &opt, k, &far), (all.clone(), k), "{threads} threads");
                 let gone = crate::search::Stop::new().with_deadline(0.0);
-                let (first, made) = best_start_within(&m, Objective::Path, &opt, k, &gone);
+                let (first, made) = best_start_within(&m, None::<&Dense>, Objective::Path, &opt, k, &gone);
                 assert_eq!(made, threads, "{threads} threads");
                 assert_eq!(first, runs(&m, Objective::Path, &starts[..threads], 0.0, opt.seed).1, "{threads} threads");
             });
+        }
+    }
+
+    /// The runs read through the byte-index matrix (the open path's dummy node beside the real
+    /// ones) make the very paths of the `f64` rows, tie draws and tie counts included, with
+    /// and without the tolerance; and so do the improvement methods' starts.
+    #[test]
+    fn byte_rows_give_the_same_runs() {
+        use phasetsp_kernels::classed::Classed;
+        use phasetsp_kernels::path_cost::WithDummy;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+        let n = 40;
+        let m = CostMatrix::from_vec(n, int_matrix(n, 5, &mut rng), MatrixMeta::external("t")).unwrap();
+        let k = Classed::new(&WithDummy { c: m.data(), n }).unwrap();
+        for tol in [0.0, 0.02, 0.3] {
+            for start in [0, 17, 39] {
+                let (mut ha, mut hb) = (Vec::new(), Vec::new());
+                let a = run_from(&m, start, tol, &mut task_rng(3, u64::from(start)), &mut ha);
+                let b = run_on(&k, n, start, tol, &mut task_rng(3, u64::from(start)), &mut hb);
+                assert_eq!((a, ha), (b, hb), "tol {tol}, start {start}");
+            }
+        }
+        let opt = Options::default();
+        let gone = crate::search::Stop::new().with_deadline(0.0);
+        for stop in [crate::search::Stop::new(), gone] {
+            assert_eq!(
+                best_start_within(&m, None::<&Dense>, Objective::Path, &opt, 10, &stop),
+                best_start_within(&m, Some(&k), Objective::Path, &opt, 10, &stop)
+            );
         }
     }
 }
