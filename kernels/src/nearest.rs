@@ -1,16 +1,22 @@
 //! The nearest-neighbour step: the cheapest unvisited successor of a row and its tie set.
 
-/// Cheapest entry of `row` among `cand`: `(cost, position in cand)`. `cand` must be non-empty.
+/// Cheapest entry among `cand` of a row whose costs `cost(j)` gives: `(cost, position in
+/// cand)`. `cand` must be non-empty. The row is read through a closure so that one loop serves
+/// an `f64` row and a byte-index row with its table of values (at 15,625 points and more the
+/// byte row keeps a step's scattered reads to an eighth of the memory; the same values, so
+/// the same results).
+///
+/// ```
+/// use phasetsp_kernels::nearest::{argmin, ties};
+/// let row = [5.0, 1.0, 3.0, 1.01, 0.0];
+/// let cand = [0, 1, 2, 3];
+/// assert_eq!(argmin(&cand, |j| row[j as usize]), (1.0, 1));
+/// let mut tie = Vec::new();
+/// ties(&cand, |j| row[j as usize], 1.0, 0.02, &mut tie);
+/// assert_eq!(tie, vec![1, 3]);
+/// ```
 #[inline]
-pub fn argmin(row: &[f64], cand: &[u32]) -> (f64, usize) {
-    argmin_by(cand, |j| row[j as usize])
-}
-
-/// [`argmin`] with the row's costs read through `cost(j)`: a byte-index row and its table of
-/// values, which at 15,625 points and more keep a step's scattered reads to an eighth of the
-/// memory (the same values, so the same results).
-#[inline]
-pub fn argmin_by(cand: &[u32], cost: impl Fn(u32) -> f64) -> (f64, usize) {
+pub fn argmin(cand: &[u32], cost: impl Fn(u32) -> f64) -> (f64, usize) {
     let mut best = f64::INFINITY;
     let mut at = 0;
     for (p, &j) in cand.iter().enumerate() {
@@ -23,16 +29,10 @@ pub fn argmin_by(cand: &[u32], cost: impl Fn(u32) -> f64) -> (f64, usize) {
     (best, at)
 }
 
-/// Positions in `cand` of the tie set: every `j` with `row[j] == cmin` or
-/// `|row[j] - cmin| < tol * cmin` (the published strict rule). Written into `out`.
+/// Positions in `cand` of the tie set: every `j` with `cost(j) == cmin` or
+/// `|cost(j) - cmin| < tol * cmin` (the published strict rule). Written into `out`.
 #[inline]
-pub fn ties(row: &[f64], cand: &[u32], cmin: f64, tol: f64, out: &mut Vec<u32>) {
-    ties_by(cand, |j| row[j as usize], cmin, tol, out)
-}
-
-/// [`ties`] with the row's costs read through `cost(j)` (as [`argmin_by`]).
-#[inline]
-pub fn ties_by(cand: &[u32], cost: impl Fn(u32) -> f64, cmin: f64, tol: f64, out: &mut Vec<u32>) {
+pub fn ties(cand: &[u32], cost: impl Fn(u32) -> f64, cmin: f64, tol: f64, out: &mut Vec<u32>) {
     out.clear();
     let lim = tol * cmin;
     for (p, &j) in cand.iter().enumerate() {

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::matrix::CostMatrix;
 use crate::path::{self, Objective};
 use crate::stats::distribution::summarize;
-use phasetsp_kernels::nearest::{argmin_by, ties_by};
+use phasetsp_kernels::nearest::{argmin, ties};
 use phasetsp_kernels::path_cost::{ArcCost, Dense};
 use rand::Rng;
 use rayon::prelude::*;
@@ -50,9 +50,9 @@ fn run_by<R: Fn(u32) -> f64 + Copy>(
     let mut tie = Vec::new();
     while !cand.is_empty() {
         let row = row_of(cur);
-        let (cmin, at) = argmin_by(&cand, row);
+        let (cmin, at) = argmin(&cand, row);
         let pick = if tol > 0.0 || cand.len() > 1 {
-            ties_by(&cand, row, cmin, tol, &mut tie);
+            ties(&cand, row, cmin, tol, &mut tie);
             let s = tie.len();
             if hist.len() <= s {
                 hist.resize(s + 1, 0);
