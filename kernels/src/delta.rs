@@ -87,6 +87,18 @@ impl Prefix {
         self.arc.clone_from(&o.arc);
         self.rarc.clone_from(&o.rarc);
     }
+    /// Takes `o`'s arcs at `lo - 1..=hi` and its sums from `lo` on, where the two differ only
+    /// there: after the walk's nodes at `lo..=hi` changed, a range update rewrites those arcs
+    /// and the sums after them. The count of range updates stays this one's.
+    pub fn copy_changed_from(&mut self, o: &Prefix, lo: usize, hi: usize) {
+        let (a, b) = (lo.saturating_sub(1), hi.min(self.arc.len() - 1));
+        self.arc[a..=b].copy_from_slice(&o.arc[a..=b]);
+        if !self.arcs_only {
+            self.rarc[a..=b].copy_from_slice(&o.rarc[a..=b]);
+            self.fwd[lo..].copy_from_slice(&o.fwd[lo..]);
+            self.bwd[lo..].copy_from_slice(&o.bwd[lo..]);
+        }
+    }
     /// Whether this keeps the prefix sums.
     pub fn has_sums(&self) -> bool {
         !self.arcs_only

@@ -131,6 +131,9 @@ pub fn iterate<C: ArcCost>(
             moves.reorder_slack = max_short_head_swap_gain(t.c, &t.w, &t.pre, REORDER_SPAN) + t.eps();
         }
         touched.clear();
+        // `t` equals `cur` here; what the kick and its repair change is copied one way or the
+        // other afterwards.
+        t.mark_clean();
         if stall >= stall_limit || rng.gen_range(0..BLOCK_KICK_EVERY) != 0 || !exchange_blocks(t, nb, &mut rng, &mut touched) {
             shuffle_run(t, seg, stall >= stall_limit, &mut rng, &mut touched);
         }
@@ -143,13 +146,15 @@ pub fn iterate<C: ArcCost>(
                 stall = 0;
                 escapes += 1;
             }
-            cur.clone_from(t);
+            if let Some((lo, hi)) = t.changed() {
+                cur.copy_changed_from(t, lo, hi);
+            }
             if t.cost < best.cost - t.eps() {
                 best.clone_from(t);
                 stall = 0;
             }
-        } else {
-            t.clone_from(&cur);
+        } else if let Some((lo, hi)) = t.changed() {
+            t.copy_changed_from(&cur, lo, hi);
         }
     }
     t.clone_from(&best);

@@ -77,6 +77,9 @@ pub enum Move {
     },
 }
 
+/// No changed positions (see [`Tour::changed`]).
+const CLEAN: (usize, usize) = (usize::MAX, 0);
+
 /// A closed walk `w` (`w[0] == w[len-1]` is the anchor: the dummy for open paths) with node
 /// positions and prefix sums.
 pub struct Tour<'a, C: ArcCost> {
@@ -91,11 +94,22 @@ pub struct Tour<'a, C: ArcCost> {
     /// Current cost.
     pub cost: f64,
     eps: f64,
+    /// The positions whose nodes changed since [`Tour::mark_clean`] (`lo > hi`: none): what
+    /// [`Tour::copy_changed_from`] copies.
+    changed: (usize, usize),
 }
 
 impl<C: ArcCost> Clone for Tour<'_, C> {
     fn clone(&self) -> Self {
-        Tour { c: self.c, w: self.w.clone(), pos: self.pos.clone(), pre: self.pre.clone(), cost: self.cost, eps: self.eps }
+        Tour {
+            c: self.c,
+            w: self.w.clone(),
+            pos: self.pos.clone(),
+            pre: self.pre.clone(),
+            cost: self.cost,
+            eps: self.eps,
+            changed: self.changed,
+        }
     }
     /// Reuses the buffers (ILS copies tours every kick).
     fn clone_from(&mut self, o: &Self) {
@@ -119,7 +133,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     fn with_prefix(c: &'a C, order: &[u32], eps: f64, pre: Prefix) -> Self {
         let mut w = order.to_vec();
         w.push(order[0]);
-        let mut t = Tour { c, pos: vec![0; order.len()], w, pre, cost: 0.0, eps };
+        let mut t = Tour { c, pos: vec![0; order.len()], w, pre, cost: 0.0, eps, changed: CLEAN };
         t.reindex(0, order.len() - 1);
         t.cost = walk_cost(c, &t.w);
         t
@@ -146,11 +160,34 @@ impl<'a, C: ArcCost> Tour<'a, C> {
         self.pre.update_pieces(self.c, &self.w, lo, hi, pieces);
         self.reposition(lo, hi);
     }
-    /// Refreshes the positions of `w[lo..=hi]` only.
+    /// Refreshes the positions of `w[lo..=hi]` only. Every change of the walk ends here, so
+    /// this is where the changed stretch grows.
     fn reposition(&mut self, lo: usize, hi: usize) {
+        self.changed = (self.changed.0.min(lo), self.changed.1.max(hi));
         for p in lo..=hi {
             self.pos[self.w[p] as usize] = p as u32;
         }
+    }
+    /// Starts the changed stretch afresh: this walk is now the reference that
+    /// [`Tour::copy_changed_from`] assumes.
+    pub fn mark_clean(&mut self) {
+        self.changed = CLEAN;
+    }
+    /// The stretch of positions changed since [`Tour::mark_clean`], if any.
+    pub fn changed(&self) -> Option<(usize, usize)> {
+        (self.changed.0 <= self.changed.1).then_some(self.changed)
+    }
+    /// Makes this walk `o`'s where the two differ only at positions `lo..=hi` (the changed
+    /// stretch of whichever moved since they were equal): the nodes, their positions and arcs
+    /// there and the sums from `lo` on. The same walk, bit for bit, as [`Clone::clone_from`],
+    /// which copies all of it: at 15,626 nodes that is about 625 KB per kick.
+    pub fn copy_changed_from(&mut self, o: &Self, lo: usize, hi: usize) {
+        self.w[lo..=hi].copy_from_slice(&o.w[lo..=hi]);
+        for p in lo..=hi {
+            self.pos[o.w[p] as usize] = p as u32;
+        }
+        self.pre.copy_changed_from(&o.pre, lo, hi);
+        self.cost = o.cost;
     }
     /// Exchanges the blocks `w[i+1..=j]` and `w[j+1..=k]` (`A B C D -> A C B D`), refreshing
     /// positions and prefix sums; the cost is the caller's (it knows the delta).
@@ -224,5 +261,100 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     /// The order with the anchor removed (open path) or rotated to start at the anchor (tour).
     pub fn order(&self) -> Vec<u32> {
         self.w[..self.w.len() - 1].to_vec()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::testing::int_matrix;
+    use phasetsp_kernels::path_cost::Dense;
+    use rand::{Rng, SeedableRng};
+
+    /// A random move of a kind the tour keeps (reversals only with sums).
+    fn random_move(last: usize, sums: bool, rng: &mut impl Rng) -> Move {
+        let kind = rng.gen_range(0..if sums { 5 } else { 3 });
+        let (rev, first) = (rng.gen_bool(0.5), rng.gen_bool(0.5));
+        let mut cut = |k: usize| {
+            let mut v: Vec<usize> = rand::seq::index::sample(rng, last, k).into_iter().map(|x| x + 1).collect();
+            v.sort_unstable();
+            v
+        };
+        match kind {
+            0 => {
+                let v = cut(2);
+                Move::Exchange { p: v[0], q: v[1] }
+            }
+            1 => {
+                let v = cut(4);
+                Move::Reorder { i: v[0] - 1, j: v[1], k: v[2], l: v[3] }
+            }
+            2 => {
+                let v = cut(3);
+                Move::Swap { i: v[0] - 1, j: v[1], k: v[2] }
+            }
+            3 => {
+                let v = cut(2);
+                Move::Reverse { i: v[0], j: v[1] }
+            }
+            _ => {
+                let v = cut(3);
+                // Segment v[1]..=v[2] to after v[0] - 1, or v[0]..=v[1] to after v[2].
+                if first {
+                    Move::Segment { i: v[1], j: v[2], k: v[0] - 1, rev }
+                } else {
+                    Move::Segment { i: v[0], j: v[1], k: v[2], rev }
+                }
+            }
+        }
+    }
+
+    /// After any moves (with and without prefix sums) the changed stretch copied either way
+    /// gives the walk that a whole copy gives, bit for bit: nodes, positions, arcs, sums and
+    /// cost; and so do later moves on the copies (the reverse costs came across too).
+    #[test]
+    fn the_changed_stretch_copies_like_the_whole_walk() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(41);
+        let n = 30;
+        let m = int_matrix(n, 20, &mut rng);
+        let c = Dense { c: &m, n };
+        let same = |a: &Tour<'_, Dense<'_>>, b: &Tour<'_, Dense<'_>>, what: &str| {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!((&a.w, &a.pos, a.cost.to_bits()), (&b.w, &b.pos, b.cost.to_bits()), "{what}");
+            assert_eq!(
+                (bits(&a.pre.arc), bits(&a.pre.fwd), bits(&a.pre.bwd)),
+                (bits(&b.pre.arc), bits(&b.pre.fwd), bits(&b.pre.bwd)),
+                "{what}"
+            );
+        };
+        for sums in [true, false] {
+            for round in 0..200 {
+                let mut order: Vec<u32> = (0..n as u32).collect();
+                rand::seq::SliceRandom::shuffle(&mut order[..], &mut rng);
+                let start = if sums { Tour::new(&c, &order, 1e-9) } else { Tour::arcs_only(&c, &order, 1e-9) };
+                let last = start.w.len() - 2;
+                let mut t = start.clone();
+                t.mark_clean();
+                assert_eq!(t.changed(), None);
+                for _ in 0..1 + round % 4 {
+                    let mv = random_move(last, sums, &mut rng);
+                    let d = t.delta(mv);
+                    t.apply(mv, d, &mut Vec::new());
+                }
+                let (lo, hi) = t.changed().expect("moves change the walk");
+                let (mut ahead, mut back) = (start.clone(), t.clone());
+                ahead.copy_changed_from(&t, lo, hi);
+                back.copy_changed_from(&start, lo, hi);
+                same(&ahead, &t, "copied ahead");
+                same(&back, &start, "copied back");
+                let mv = random_move(last, sums, &mut rng);
+                let (mut x, mut y) = (ahead, t.clone());
+                for u in [&mut x, &mut y] {
+                    let d = u.delta(mv);
+                    u.apply(mv, d, &mut Vec::new());
+                }
+                same(&x, &y, "a move after the copy");
+            }
+        }
     }
 }
