@@ -12,54 +12,62 @@ use phasetsp::space::GridKind;
 use phasetsp_kernels::path_cost::{walk_cost, Dense, WithDummy};
 use proptest::prelude::*;
 
-fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(c: &C, order: &[u32], seed: u64) -> Result<(), TestCaseError> {
-    let mut t = Tour::new(c, order, 1e-12);
-    let len = t.w.len();
+/// A random move of `kind` (0 reverse, 1 Or-opt segment, 2 block swap, 3 point exchange, 4
+/// three-block reversal) on a walk whose last movable position is `last`, drawn by `next(m)`
+/// in `0..m`; `None` where the draw does not give one.
+fn random_move(kind: usize, last: usize, next: &mut impl FnMut(usize) -> usize) -> Option<Move> {
+    match kind {
+        3 => {
+            let p = 1 + next(last - 1);
+            let q = p + 1 + next(last - p);
+            (q <= last).then_some(Move::Exchange { p, q })
+        }
+        0 => {
+            let i = 1 + next(last - 1);
+            let j = i + 1 + next(last - i);
+            (j <= last).then_some(Move::Reverse { i, j })
+        }
+        1 => {
+            let i = 1 + next(last);
+            let j = (i + next(3)).min(last);
+            let k = next(last + 1);
+            (k + 1 < i || k > j).then(|| Move::Segment { i, j, k, rev: next(2) == 1 })
+        }
+        2 => {
+            let i = next(last - 1);
+            let j = i + 1 + next(last - i - 1);
+            let k = j + 1 + next(last - j);
+            (k <= last).then_some(Move::Swap { i, j, k })
+        }
+        _ => {
+            let i = next(last - 2);
+            let j = i + 1 + next(last - i - 2);
+            let k = j + 1 + next(last - j - 1);
+            let l = k + 1 + next(last - k);
+            (l <= last).then_some(Move::Reorder { i, j, k, l })
+        }
+    }
+}
+
+/// A xorshift stream from `seed`: `next(m)` in `0..m`.
+fn stream(seed: u64) -> impl FnMut(usize) -> usize {
     let mut s = seed | 1;
-    let mut next = |m: usize| {
+    move |m: usize| {
         s ^= s << 13;
         s ^= s >> 7;
         s ^= s << 17;
         (s % m as u64) as usize
-    };
+    }
+}
+
+fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(c: &C, order: &[u32], seed: u64) -> Result<(), TestCaseError> {
+    let mut t = Tour::new(c, order, 1e-12);
+    let len = t.w.len();
+    let mut next = stream(seed);
     for _ in 0..60 {
         let last = len - 2;
-        let mv = match next(4) {
-            3 => {
-                let p = 1 + next(last - 1);
-                let q = p + 1 + next(last - p);
-                if q > last {
-                    continue;
-                }
-                Move::Exchange { p, q }
-            }
-            0 => {
-                let i = 1 + next(last - 1);
-                let j = i + 1 + next(last - i);
-                if j > last {
-                    continue;
-                }
-                Move::Reverse { i, j }
-            }
-            1 => {
-                let i = 1 + next(last);
-                let j = (i + next(3)).min(last);
-                let k = next(last + 1);
-                if k + 1 >= i && k <= j {
-                    continue;
-                }
-                Move::Segment { i, j, k, rev: next(2) == 1 }
-            }
-            _ => {
-                let i = next(last - 1);
-                let j = i + 1 + next(last - i - 1);
-                let k = j + 1 + next(last - j);
-                if k > last {
-                    continue;
-                }
-                Move::Swap { i, j, k }
-            }
-        };
+        let kind = next(4);
+        let Some(mv) = random_move(kind, last, &mut next) else { continue };
         let before = walk_cost(c, &t.w);
         let d = t.delta(mv);
         let mut touched = Vec::new();
@@ -74,6 +82,65 @@ fn check_moves<C: phasetsp_kernels::path_cost::ArcCost>(c: &C, order: &[u32], se
         }
     }
     Ok(())
+}
+
+/// After any moves (with and without prefix sums) the changed stretch copied either way gives
+/// the walk that a whole copy gives, bit for bit: nodes, positions, arcs, sums and cost; and
+/// so do later moves on the copies (the reverse costs came across too).
+#[test]
+fn the_changed_stretch_copies_like_the_whole_walk() {
+    let n = 30;
+    let m = random_matrix(n, 20, 41);
+    let c = Dense { c: m.data(), n };
+    let same = |a: &Tour<'_, Dense<'_>>, b: &Tour<'_, Dense<'_>>, what: &str| {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!((&a.w, &a.pos, a.cost.to_bits()), (&b.w, &b.pos, b.cost.to_bits()), "{what}");
+        assert_eq!(
+            (bits(&a.pre.arc), bits(&a.pre.fwd), bits(&a.pre.bwd)),
+            (bits(&b.pre.arc), bits(&b.pre.fwd), bits(&b.pre.bwd)),
+            "{what}"
+        );
+    };
+    let mut next = stream(41);
+    for sums in [true, false] {
+        // Reversals need the sums: without them, block swaps, point exchanges and three-block
+        // reversals only.
+        let draw = |last: usize, next: &mut dyn FnMut(usize) -> usize| loop {
+            let kind = if sums { next(5) } else { 2 + next(3) };
+            if let Some(mv) = random_move(kind, last, &mut |m| next(m)) {
+                return mv;
+            }
+        };
+        for round in 0..200 {
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            for i in (1..n).rev() {
+                order.swap(i, next(i + 1));
+            }
+            let start = if sums { Tour::new(&c, &order, 1e-9) } else { Tour::arcs_only(&c, &order, 1e-9) };
+            let last = start.w.len() - 2;
+            let mut t = start.clone();
+            t.mark_clean();
+            assert_eq!(t.changed(), None);
+            for _ in 0..1 + round % 4 {
+                let mv = draw(last, &mut next);
+                let d = t.delta(mv);
+                t.apply(mv, d, &mut Vec::new());
+            }
+            let (lo, hi) = t.changed().expect("moves change the walk");
+            let (mut ahead, mut back) = (start.clone(), t.clone());
+            ahead.copy_changed_from(&t, lo, hi);
+            back.copy_changed_from(&start, lo, hi);
+            same(&ahead, &t, "copied ahead");
+            same(&back, &start, "copied back");
+            let mv = draw(last, &mut next);
+            let (mut x, mut y) = (ahead, t.clone());
+            for u in [&mut x, &mut y] {
+                let d = u.delta(mv);
+                u.apply(mv, d, &mut Vec::new());
+            }
+            same(&x, &y, "a move after the copy");
+        }
+    }
 }
 
 proptest! {

@@ -117,6 +117,7 @@ impl<C: ArcCost> Clone for Tour<'_, C> {
         self.pos.clone_from(&o.pos);
         self.pre.copy_walk_from(&o.pre);
         self.cost = o.cost;
+        self.changed = o.changed;
     }
 }
 
@@ -261,100 +262,5 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     /// The order with the anchor removed (open path) or rotated to start at the anchor (tour).
     pub fn order(&self) -> Vec<u32> {
         self.w[..self.w.len() - 1].to_vec()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::search::testing::int_matrix;
-    use phasetsp_kernels::path_cost::Dense;
-    use rand::{Rng, SeedableRng};
-
-    /// A random move of a kind the tour keeps (reversals only with sums).
-    fn random_move(last: usize, sums: bool, rng: &mut impl Rng) -> Move {
-        let kind = rng.gen_range(0..if sums { 5 } else { 3 });
-        let (rev, first) = (rng.gen_bool(0.5), rng.gen_bool(0.5));
-        let mut cut = |k: usize| {
-            let mut v: Vec<usize> = rand::seq::index::sample(rng, last, k).into_iter().map(|x| x + 1).collect();
-            v.sort_unstable();
-            v
-        };
-        match kind {
-            0 => {
-                let v = cut(2);
-                Move::Exchange { p: v[0], q: v[1] }
-            }
-            1 => {
-                let v = cut(4);
-                Move::Reorder { i: v[0] - 1, j: v[1], k: v[2], l: v[3] }
-            }
-            2 => {
-                let v = cut(3);
-                Move::Swap { i: v[0] - 1, j: v[1], k: v[2] }
-            }
-            3 => {
-                let v = cut(2);
-                Move::Reverse { i: v[0], j: v[1] }
-            }
-            _ => {
-                let v = cut(3);
-                // Segment v[1]..=v[2] to after v[0] - 1, or v[0]..=v[1] to after v[2].
-                if first {
-                    Move::Segment { i: v[1], j: v[2], k: v[0] - 1, rev }
-                } else {
-                    Move::Segment { i: v[0], j: v[1], k: v[2], rev }
-                }
-            }
-        }
-    }
-
-    /// After any moves (with and without prefix sums) the changed stretch copied either way
-    /// gives the walk that a whole copy gives, bit for bit: nodes, positions, arcs, sums and
-    /// cost; and so do later moves on the copies (the reverse costs came across too).
-    #[test]
-    fn the_changed_stretch_copies_like_the_whole_walk() {
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(41);
-        let n = 30;
-        let m = int_matrix(n, 20, &mut rng);
-        let c = Dense { c: &m, n };
-        let same = |a: &Tour<'_, Dense<'_>>, b: &Tour<'_, Dense<'_>>, what: &str| {
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!((&a.w, &a.pos, a.cost.to_bits()), (&b.w, &b.pos, b.cost.to_bits()), "{what}");
-            assert_eq!(
-                (bits(&a.pre.arc), bits(&a.pre.fwd), bits(&a.pre.bwd)),
-                (bits(&b.pre.arc), bits(&b.pre.fwd), bits(&b.pre.bwd)),
-                "{what}"
-            );
-        };
-        for sums in [true, false] {
-            for round in 0..200 {
-                let mut order: Vec<u32> = (0..n as u32).collect();
-                rand::seq::SliceRandom::shuffle(&mut order[..], &mut rng);
-                let start = if sums { Tour::new(&c, &order, 1e-9) } else { Tour::arcs_only(&c, &order, 1e-9) };
-                let last = start.w.len() - 2;
-                let mut t = start.clone();
-                t.mark_clean();
-                assert_eq!(t.changed(), None);
-                for _ in 0..1 + round % 4 {
-                    let mv = random_move(last, sums, &mut rng);
-                    let d = t.delta(mv);
-                    t.apply(mv, d, &mut Vec::new());
-                }
-                let (lo, hi) = t.changed().expect("moves change the walk");
-                let (mut ahead, mut back) = (start.clone(), t.clone());
-                ahead.copy_changed_from(&t, lo, hi);
-                back.copy_changed_from(&start, lo, hi);
-                same(&ahead, &t, "copied ahead");
-                same(&back, &start, "copied back");
-                let mv = random_move(last, sums, &mut rng);
-                let (mut x, mut y) = (ahead, t.clone());
-                for u in [&mut x, &mut y] {
-                    let d = u.delta(mv);
-                    u.apply(mv, d, &mut Vec::new());
-                }
-                same(&x, &y, "a move after the copy");
-            }
-        }
     }
 }
