@@ -9,6 +9,7 @@ use phasetsp::experiment::reproduce;
 use phasetsp::io::{points_csv, tsplib};
 use phasetsp::matrix::{file, stats};
 use phasetsp::path::{self, Objective};
+use phasetsp::report::plot::Format;
 use phasetsp::search::{self, Method, NnStarts, NodeBound, Options, Start, Stop};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -115,6 +116,9 @@ enum Cmd {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Figure files: svg, png (rasterised, 1600 x 1120) or both.
+        #[arg(long, value_enum, default_value = "svg")]
+        format: Format,
         /// Print report.json on stdout instead of a summary.
         #[arg(long)]
         json: bool,
@@ -334,9 +338,9 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{} (instance {}), {} objective\n\n{md}", i.name, i.id, obj.name());
             }
         }
-        Cmd::Reproduce { out, quick, seed, threads, json } => {
+        Cmd::Reproduce { out, quick, seed, threads, format, json } => {
             set_threads(threads)?;
-            let cfg = reproduce::Config { out: out.clone(), quick, seed, progress: !json && std::io::stderr().is_terminal() };
+            let cfg = reproduce::Config { out: out.clone(), quick, seed, progress: !json && std::io::stderr().is_terminal(), format };
             let r = reproduce::reproduce(&cfg)?;
             if json {
                 print_json(&serde_json::to_value(&r)?)?;

@@ -5,13 +5,14 @@ use phasetsp::cost::{CostKind, CostSpec, Model};
 use phasetsp::experiment::reproduce::{reproduce, Config};
 use phasetsp::matrix::build::build;
 use phasetsp::path::Objective;
+use phasetsp::report::plot::Format;
 use phasetsp::search::{run, Method, NnStarts, Options};
 use phasetsp::space::{GridKind, Points};
 
 #[test]
 fn quick_reproduction_writes_everything_consistently() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = Config { out: dir.path().to_path_buf(), quick: true, seed: 1, progress: false };
+    let cfg = Config { out: dir.path().to_path_buf(), quick: true, seed: 1, progress: false, format: Format::Svg };
     let r = reproduce(&cfg).unwrap();
     // Files: the report and every listed figure, valid SVG with plotted series.
     assert!(dir.path().join("report.md").metadata().unwrap().len() > 2000);

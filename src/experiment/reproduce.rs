@@ -14,7 +14,7 @@ use crate::cost::{CostKind, CostSpec, Model};
 use crate::error::Result;
 use crate::matrix::{build::build, CostMatrix};
 use crate::path::Objective;
-use crate::report::plot;
+use crate::report::plot::{self, Figure, Format};
 use crate::search::{self, Method, NnStarts, Options, SearchResult};
 use crate::space::{GridKind, Points};
 use crate::stats::{distribution::summarize, normal};
@@ -32,6 +32,8 @@ pub struct Config {
     pub seed: u64,
     /// Progress bars.
     pub progress: bool,
+    /// Figure files: SVG, PNG or both.
+    pub format: Format,
 }
 
 /// One experiment's record.
@@ -135,9 +137,10 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn fig(&mut self, name: &str) -> PathBuf {
-        self.figures.push(name.to_string());
-        self.cfg.out.join(name)
+    /// The figure `stem` (no extension), its files listed in the report.
+    fn fig(&mut self, stem: &str) -> Figure {
+        self.figures.extend(self.cfg.format.extensions().iter().map(|e| format!("{stem}.{e}")));
+        Figure::new(self.cfg.out.join(stem), self.cfg.format)
     }
     fn opts(&self) -> Options {
         Options { seed: self.cfg.seed, progress: self.cfg.progress, bins: 80, ..Options::default() }
@@ -218,7 +221,7 @@ fn machine() -> String {
 fn paths_figures(cx: &mut Ctx<'_>, sp: &Space, model: Model, cost: CostKind, tag: &str, items: &[(&str, &[u32], f64)]) -> Result<()> {
     let spec = CostSpec::new(model, cost, 2.0)?;
     for (what, order, c) in items {
-        let f = cx.fig(&format!("{tag}_{}_{}_{}_path_{what}.svg", sp.slug, model_name(model), cost_name(cost)));
+        let f = cx.fig(&format!("{tag}_{}_{}_{}_path_{what}", sp.slug, model_name(model), cost_name(cost)));
         plot::phase_path(
             &f,
             &sp.points,
@@ -252,14 +255,14 @@ fn two_d_small(cx: &mut Ctx<'_>, sp: &Space) -> Result<()> {
                 }),
             );
             let tag = format!("{} {}", model_name(model), cost_name(cost));
-            let f = cx.fig(&format!("fig02_{}_{}_{}_nn_vs_sample.svg", sp.slug, model_name(model), cost_name(cost)));
+            let f = cx.fig(&format!("fig02_{}_{}_{}_nn_vs_sample", sp.slug, model_name(model), cost_name(cost)));
             plot::histograms(
                 &f,
                 &[("random paths", sa.distribution.as_ref().unwrap()), ("NN paths", nn.distribution.as_ref().unwrap())],
                 &format!("{} {tag}: NN vs random ({} each)", sp.name, tenth),
                 cost_name(cost),
             )?;
-            let f = cx.fig(&format!("fig02b_{}_{}_{}_all_paths.svg", sp.slug, model_name(model), cost_name(cost)));
+            let f = cx.fig(&format!("fig02b_{}_{}_{}_all_paths", sp.slug, model_name(model), cost_name(cost)));
             plot::histograms(&f, &[("all 9! paths", &d)], &format!("{} {tag}: all 362,880 paths", sp.name), cost_name(cost))?;
             if model == Model::Exact {
                 paths_figures(
@@ -307,11 +310,11 @@ fn two_d_sixteen(cx: &mut Ctx<'_>, sp: &Space) -> Result<()> {
             );
             if model == Model::Paper {
                 let tag = format!("{} {}", model_name(model), cost_name(cost));
-                let f = cx.fig(&format!("fig05_{}_{}_{}_samples.svg", sp.slug, model_name(model), cost_name(cost)));
+                let f = cx.fig(&format!("fig05_{}_{}_{}_samples", sp.slug, model_name(model), cost_name(cost)));
                 plot::histograms(&f, &[("random paths", &d)], &format!("{} {tag}: {big} random paths", sp.name), cost_name(cost))?;
-                let f = cx.fig(&format!("fig06_{}_{}_{}_qq.svg", sp.slug, model_name(model), cost_name(cost)));
+                let f = cx.fig(&format!("fig06_{}_{}_{}_qq", sp.slug, model_name(model), cost_name(cost)));
                 plot::qq(&f, &[("random paths", &qq)], &format!("{} {tag}: Q-Q against N(0,1)", sp.name))?;
-                let f = cx.fig(&format!("fig08_{}_{}_{}_nn_vs_sample.svg", sp.slug, model_name(model), cost_name(cost)));
+                let f = cx.fig(&format!("fig08_{}_{}_{}_nn_vs_sample", sp.slug, model_name(model), cost_name(cost)));
                 plot::histograms(
                     &f,
                     &[("random paths", &d), ("NN paths", nn.distribution.as_ref().unwrap())],
@@ -409,7 +412,7 @@ fn six_d(cx: &mut Ctx<'_>, sp: &Space) -> Result<Vec<TableRow>> {
             tie_series.push((tag.clone(), nn_many.ties.as_ref().unwrap().histogram.clone()));
             res.insert(format!("{}_{}_ties", model_name(model), cost_name(cost)), serde_json::to_value(&nn_many.ties).unwrap_or_default());
             if model == Model::Paper {
-                let f = cx.fig(&format!("fig11_{}_{}_{}_nn_vs_sample.svg", sp.slug, model_name(model), cost_name(cost)));
+                let f = cx.fig(&format!("fig11_{}_{}_{}_nn_vs_sample", sp.slug, model_name(model), cost_name(cost)));
                 let nd = summarize(&nn_many.run_costs, 40);
                 plot::histograms(
                     &f,
@@ -417,13 +420,13 @@ fn six_d(cx: &mut Ctx<'_>, sp: &Space) -> Result<Vec<TableRow>> {
                     &format!("{} {tag}: NN vs random", sp.name),
                     cost_name(cost),
                 )?;
-                let f = cx.fig(&format!("fig13_{}_{}_{}_qq.svg", sp.slug, model_name(model), cost_name(cost)));
+                let f = cx.fig(&format!("fig13_{}_{}_{}_qq", sp.slug, model_name(model), cost_name(cost)));
                 let qq = normal::qq_points(&sa.samples, d.mean, d.sd, 400);
                 plot::qq(&f, &[("random paths", &qq)], &format!("{} {tag}: Q-Q of 10,000 random paths", sp.name))?;
             }
         }
     }
-    let f = cx.fig(&format!("fig15_{}_ties.svg", sp.slug));
+    let f = cx.fig(&format!("fig15_{}_ties", sp.slug));
     let series: Vec<(&str, &[u64])> = tie_series.iter().map(|(n, h)| (n.as_str(), h.as_slice())).collect();
     plot::ties(&f, &series, &format!("{}: tie-set sizes over {tie_runs} NN searches (2%)", sp.name))?;
     cx.experiments.push(Experiment {

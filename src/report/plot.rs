@@ -1,5 +1,17 @@
-//! Figures as SVG (plotters): paths in 2D phase space with their trajectories, cost histograms
-//! with fitted normal curves, Q-Q plots, and tie-count distributions.
+//! Figures (plotters): paths in 2D phase space with their trajectories, cost histograms with
+//! fitted normal curves, Q-Q plots, and tie-count distributions. Each is drawn once as SVG and
+//! written as SVG, PNG or both ([`Format`]); a PNG is the SVG rasterised by resvg at twice its
+//! size, its text set in the embedded DejaVu Sans (so it needs no system fonts).
+//!
+//! ```
+//! use phasetsp::report::plot::{self, Figure, Format};
+//! use phasetsp::stats::distribution::summarize;
+//! let dir = tempfile::tempdir().unwrap();
+//! let fig = Figure::new(dir.path().join("costs"), Format::Both);
+//! let s = summarize(&[1.0, 2.0, 2.5, 3.0], 8);
+//! plot::histograms(&fig, &[("costs", &s)], "four costs", "cost").unwrap();
+//! assert!(dir.path().join("costs.svg").exists() && dir.path().join("costs.png").exists());
+//! ```
 
 use crate::cost::{CostSpec, Model};
 use crate::error::{Error, Result};
@@ -8,20 +20,98 @@ use crate::stats::Summary;
 use phasetsp_kernels::trajectory as tj;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
-use std::path::Path;
+use resvg::{tiny_skia, usvg};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 
 const W: u32 = 800;
 const H: u32 = 560;
+/// PNG pixels per SVG unit: 1600 x 1120, sharp enough to print.
+const PNG_SCALE: f32 = 2.0;
+
+/// The font of every PNG's text: without one resvg drops text silently.
+static FONT: &[u8] = include_bytes!("DejaVuSans.ttf");
+
+/// File formats of a figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+pub enum Format {
+    /// SVG (vector; plotters' own output).
+    Svg,
+    /// PNG (the SVG rasterised at twice its size).
+    Png,
+    /// Both, side by side.
+    Both,
+}
+
+impl Format {
+    /// File extensions written, in order.
+    pub fn extensions(self) -> &'static [&'static str] {
+        match self {
+            Format::Svg => &["svg"],
+            Format::Png => &["png"],
+            Format::Both => &["svg", "png"],
+        }
+    }
+}
+
+/// Where a figure goes: a path without extension, and the formats to write there.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    stem: PathBuf,
+    format: Format,
+}
+
+impl Figure {
+    /// A figure at `stem` plus each format's extension.
+    pub fn new(stem: impl Into<PathBuf>, format: Format) -> Figure {
+        Figure { stem: stem.into(), format }
+    }
+    /// The files it writes.
+    pub fn files(&self) -> Vec<PathBuf> {
+        self.format.extensions().iter().map(|e| self.stem.with_extension(e)).collect()
+    }
+}
 
 fn err(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::io(path, std::io::Error::other(e.to_string()))
 }
 
-/// Draws into a temporary file, then renames it into place.
+/// Rasterises an SVG document to PNG bytes (RGB) at twice its size, its text in the embedded
+/// font.
+pub fn rasterize(svg: &str) -> std::result::Result<Vec<u8>, String> {
+    static FONTS: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
+    let fonts = FONTS.get_or_init(|| {
+        let mut db = usvg::fontdb::Database::new();
+        db.load_font_data(FONT.to_vec());
+        db.set_sans_serif_family("DejaVu Sans");
+        Arc::new(db)
+    });
+    let opt = usvg::Options { font_family: "DejaVu Sans".into(), fontdb: fonts.clone(), ..usvg::Options::default() };
+    let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| e.to_string())?;
+    let size = tree.size().to_int_size().scale_by(PNG_SCALE).ok_or("figure too large")?;
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("empty figure")?;
+    // Opaque (the figure fills its background): RGB without alpha, and the best compression,
+    // about a tenth of the bytes of tiny-skia's RGBA at the default level.
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::from_scale(PNG_SCALE, PNG_SCALE), &mut pixmap.as_mut());
+    let rgb: Vec<u8> = pixmap.pixels().iter().flat_map(|p| [p.red(), p.green(), p.blue()]).collect();
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, size.width(), size.height());
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Best);
+    enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    enc.write_header().and_then(|mut w| w.write_image_data(&rgb)).map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// Draws the figure once as SVG and writes each of its formats into a temporary file, then
+/// renames it into place.
 fn with_svg(
-    path: &Path,
+    fig: &Figure,
     draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> std::result::Result<(), Box<dyn std::error::Error>>,
 ) -> Result<()> {
+    let path = fig.stem.as_path();
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (W, H)).into_drawing_area();
@@ -29,7 +119,15 @@ fn with_svg(
         draw(&root).map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
-    crate::error::write_atomic(path, |w| w.write_all(text.as_bytes()))
+    for file in fig.files() {
+        if file.extension().is_some_and(|e| e == "png") {
+            let png = rasterize(&text).map_err(|e| err(&file, e))?;
+            crate::error::write_atomic(&file, |w| w.write_all(&png))?;
+        } else {
+            crate::error::write_atomic(&file, |w| w.write_all(text.as_bytes()))?;
+        }
+    }
+    Ok(())
 }
 
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -65,7 +163,7 @@ fn duration(spec: &CostSpec, p: &[f64], q: &[f64]) -> f64 {
 /// A path through 2D phase space: points (grey), arrows of the visiting order (red), the
 /// solved trajectories (blue curves), the start enlarged (green). For m > 2 the first axis
 /// is drawn.
-pub fn phase_path(path: &Path, pts: &Points, order: &[u32], spec: &CostSpec, title: &str) -> Result<()> {
+pub fn phase_path(fig: &Figure, pts: &Points, order: &[u32], spec: &CostSpec, title: &str) -> Result<()> {
     let k = pts.axes();
     let mut curves: Vec<Vec<(f64, f64)>> = Vec::new();
     let (mut xmin, mut xmax, mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -99,7 +197,7 @@ pub fn phase_path(path: &Path, pts: &Points, order: &[u32], spec: &CostSpec, tit
     let pad = |a: f64, b: f64| (a - 0.05 * (b - a).max(1e-9), b + 0.05 * (b - a).max(1e-9));
     let (x0, x1) = pad(xmin, xmax);
     let (v0, v1) = pad(vmin, vmax);
-    with_svg(path, |root| {
+    with_svg(fig, |root| {
         let mut ch = chart(root, title, x0..x1, v0..v1, "x", "xdot")?;
         for c in &curves {
             ch.draw_series(LineSeries::new(c.iter().copied(), BLUE.mix(0.6)))?;
@@ -124,7 +222,7 @@ pub fn phase_path(path: &Path, pts: &Points, order: &[u32], spec: &CostSpec, tit
 /// Overlaid histograms with fitted normal curves. Each series is scaled to its own peak (the
 /// paper scales NN results "by area to visually match"), so narrow and wide distributions can
 /// be seen together; the x range spans the observed minimum to maximum.
-pub fn histograms(path: &Path, series: &[(&str, &Summary)], title: &str, xlabel: &str) -> Result<()> {
+pub fn histograms(fig: &Figure, series: &[(&str, &Summary)], title: &str, xlabel: &str) -> Result<()> {
     let lo = series.iter().map(|s| s.1.min).fold(f64::INFINITY, f64::min);
     let hi = series.iter().map(|s| s.1.max).fold(f64::NEG_INFINITY, f64::max);
     let (lo, hi) = if hi > lo { (lo - 0.03 * (hi - lo), hi + 0.03 * (hi - lo)) } else { (lo - 1.0, lo + 1.0) };
@@ -145,7 +243,7 @@ pub fn histograms(path: &Path, series: &[(&str, &Summary)], title: &str, xlabel:
         (bins, peak)
     };
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN];
-    with_svg(path, |root| {
+    with_svg(fig, |root| {
         let mut ch = chart(root, title, lo..hi, 0.0..1.25, xlabel, "frequency (scaled to each series' peak)")?;
         for (i, (name, s)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
@@ -170,11 +268,11 @@ pub fn histograms(path: &Path, series: &[(&str, &Summary)], title: &str, xlabel:
 }
 
 /// Q-Q plot of standardised samples against N(0, 1), with the line y = x.
-pub fn qq(path: &Path, series: &[(&str, &[(f64, f64)])], title: &str) -> Result<()> {
+pub fn qq(fig: &Figure, series: &[(&str, &[(f64, f64)])], title: &str) -> Result<()> {
     let all = series.iter().flat_map(|s| s.1.iter());
     let m = all.fold(3.0f64, |a, &(x, y)| a.max(x.abs()).max(y.abs())).min(12.0) * 1.05;
     let colors = [BLUE, RED, GREEN];
-    with_svg(path, |root| {
+    with_svg(fig, |root| {
         let mut ch = chart(root, title, -m..m, -m..m, "normal quantile", "standardised cost")?;
         ch.draw_series(LineSeries::new([(-m, -m), (m, m)], BLACK.mix(0.5)))?;
         for (i, (name, pts)) in series.iter().enumerate() {
@@ -189,7 +287,7 @@ pub fn qq(path: &Path, series: &[(&str, &[(f64, f64)])], title: &str) -> Result<
 }
 
 /// Distribution of log tie-set sizes: `hist[s]` steps had a tie set of size `s`.
-pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
+pub fn ties(fig: &Figure, series: &[(&str, &[u64])], title: &str) -> Result<()> {
     let maxs = series.iter().map(|s| s.1.len()).max().unwrap_or(2).max(2);
     let xmax = (maxs as f64).ln().max(0.7) * 1.05;
     let prob = |h: &[u64]| -> Vec<(f64, f64)> {
@@ -198,7 +296,7 @@ pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
     };
     let ymax = series.iter().flat_map(|s| prob(s.1)).map(|p| p.1).fold(0.0, f64::max).max(1e-9) * 1.1;
     let colors = [BLUE, RED, GREEN, MAGENTA];
-    with_svg(path, |root| {
+    with_svg(fig, |root| {
         let mut ch = chart(root, title, -0.05..xmax, 0.0..ymax, "ln(tie-set size)", "fraction of steps")?;
         for (i, (name, h)) in series.iter().enumerate() {
             let col = colors[i % colors.len()];
@@ -210,4 +308,35 @@ pub fn ties(path: &Path, series: &[(&str, &[u64])], title: &str) -> Result<()> {
         ch.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Dark pixels of a PNG (every channel below 128).
+    fn dark_pixels(png_bytes: &[u8]) -> (u32, u32, usize) {
+        let mut r = png::Decoder::new(png_bytes).read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        let dark = buf[..info.buffer_size()].chunks(3).filter(|p| p.iter().all(|&c| c < 128)).count();
+        (info.width, info.height, dark)
+    }
+
+    /// Text is drawn in the embedded font, which the SVG names only as `sans-serif` (as
+    /// plotters writes it): without the font the text would vanish and this would fail.
+    #[test]
+    fn rasterized_text_uses_the_embedded_font() {
+        let svg = |s: &str| {
+            format!(
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="200" height="60"><rect width="200" height="60" fill="white"/><text x="10" y="40" font-family="sans-serif" font-size="30">{s}</text></svg>"#
+            )
+        };
+        let (w, h, dark) = dark_pixels(&rasterize(&svg("phasetsp")).unwrap());
+        assert_eq!((w, h), (400, 120));
+        assert!(dark > 500, "{dark} dark pixels");
+        assert_eq!(dark_pixels(&rasterize(&svg("")).unwrap()).2, 0);
+        assert!(rasterize("<svg").is_err());
+    }
 }
