@@ -66,9 +66,18 @@ impl Figure {
     pub fn new(stem: impl Into<PathBuf>, format: Format) -> Figure {
         Figure { stem: stem.into(), format }
     }
-    /// The files it writes.
+    /// The files it writes: the stem with each extension appended (a dot in the stem stays).
     pub fn files(&self) -> Vec<PathBuf> {
-        self.format.extensions().iter().map(|e| self.stem.with_extension(e)).collect()
+        self.format
+            .extensions()
+            .iter()
+            .map(|e| {
+                let mut name = self.stem.clone().into_os_string();
+                name.push(".");
+                name.push(e);
+                PathBuf::from(name)
+            })
+            .collect()
     }
 }
 
@@ -338,5 +347,12 @@ mod tests {
         assert!(dark > 500, "{dark} dark pixels");
         assert_eq!(dark_pixels(&rasterize(&svg("")).unwrap()).2, 0);
         assert!(rasterize("<svg").is_err());
+    }
+
+    #[test]
+    fn file_names_append_each_extension() {
+        let fig = Figure::new("out/fig_0.5", Format::Both);
+        assert_eq!(fig.files(), [PathBuf::from("out/fig_0.5.svg"), PathBuf::from("out/fig_0.5.png")]);
+        assert_eq!(Figure::new("a", Format::Png).files(), [PathBuf::from("a.png")]);
     }
 }
