@@ -139,8 +139,9 @@ struct Ctx<'a> {
 impl Ctx<'_> {
     /// The figure `stem` (no extension), its files listed in the report.
     fn fig(&mut self, stem: &str) -> Figure {
-        self.figures.extend(self.cfg.format.extensions().iter().map(|e| format!("{stem}.{e}")));
-        Figure::new(self.cfg.out.join(stem), self.cfg.format)
+        let fig = Figure::new(self.cfg.out.join(stem), self.cfg.format);
+        self.figures.extend(fig.files().iter().filter_map(|f| f.file_name()).map(|f| f.to_string_lossy().into_owned()));
+        fig
     }
     fn opts(&self) -> Options {
         Options { seed: self.cfg.seed, progress: self.cfg.progress, bins: 80, ..Options::default() }

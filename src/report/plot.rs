@@ -128,8 +128,8 @@ fn with_svg(
         draw(&root).map_err(|e| err(path, e))?;
         root.present().map_err(|e| err(path, e))?;
     }
-    for file in fig.files() {
-        if file.extension().is_some_and(|e| e == "png") {
+    for (&ext, file) in fig.format.extensions().iter().zip(fig.files()) {
+        if ext == "png" {
             let png = rasterize(&text).map_err(|e| err(&file, e))?;
             crate::error::write_atomic(&file, |w| w.write_all(&png))?;
         } else {

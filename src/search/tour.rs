@@ -165,6 +165,10 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     /// this is where the changed stretch grows.
     fn reposition(&mut self, lo: usize, hi: usize) {
         self.changed = (self.changed.0.min(lo), self.changed.1.max(hi));
+        self.set_positions(lo, hi);
+    }
+    /// `pos` of the nodes at `w[lo..=hi]`.
+    fn set_positions(&mut self, lo: usize, hi: usize) {
         for p in lo..=hi {
             self.pos[self.w[p] as usize] = p as u32;
         }
@@ -184,9 +188,7 @@ impl<'a, C: ArcCost> Tour<'a, C> {
     /// which copies all of it: at 15,626 nodes that is about 625 KB per kick.
     pub fn copy_changed_from(&mut self, o: &Self, lo: usize, hi: usize) {
         self.w[lo..=hi].copy_from_slice(&o.w[lo..=hi]);
-        for p in lo..=hi {
-            self.pos[o.w[p] as usize] = p as u32;
-        }
+        self.set_positions(lo, hi);
         self.pre.copy_changed_from(&o.pre, lo, hi);
         self.cost = o.cost;
     }
