@@ -94,7 +94,12 @@ pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
 
 /// [`path_cost`] under any [`ArcCost`]: the arcs summed in path order, so the same costs give
 /// the same bits (sampling reads a [`crate::classed::Classed`] copy this way).
-#[inline]
+///
+/// Kept out of line: inlined into the sampling loop, the compiler kept the running sum on the
+/// stack, a store and a reload on every arc's serial add. Out of line it stays in a register,
+/// and 1,000,000 random paths on 6D N=3 (2 threads) take 1.16 s rather than 2.3 s (AMD EPYC,
+/// the same sums).
+#[inline(never)]
 pub fn path_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     let mut s = 0.0;
     for w in order.windows(2) {
@@ -103,8 +108,8 @@ pub fn path_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     s
 }
 
-/// [`tour_cost`] under any [`ArcCost`], the same way.
-#[inline]
+/// [`tour_cost`] under any [`ArcCost`], the same way (out of line too).
+#[inline(never)]
 pub fn tour_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     match (order.first(), order.last()) {
         (Some(&f), Some(&l)) if order.len() > 1 => path_cost_of(c, order) + c.c(l as usize, f as usize),
