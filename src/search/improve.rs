@@ -363,7 +363,15 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
     // The dense solver's tour matrix is a copy of the whole matrix: an optimisation, left out
     // where it does not fit (the sparse solver reads the costs in place).
     let ap_fits = c.len() > AP_SPARSE_MIN || crate::matrix::build::check_copies("", c.len(), 1, opt.max_memory).is_ok();
-    let (ap, nb) = match if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k, opt.max_memory) } else { None } {
+    // Plateau instances' tied lists need no bound: another thread builds them beside the
+    // assignment solve (6D N=3 time, 2 threads: the set-up 21-24 ms rather than 26-34 ms, the
+    // same lists and walks). On one thread they wait until the bound shows them needed.
+    let early = few && rayon::current_num_threads() > 1;
+    let (solved, tied) = rayon::join(
+        || if c.len() <= AP_MAX && ap_fits { Ap::solve(m, obj, &opt.stop.share(share), c, k, opt.max_memory) } else { None },
+        || early.then(|| Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)),
+    );
+    let (ap, nb) = match solved {
         Some((a, nb)) => (Some(a), nb),
         None => (None, Neighbours::new(c, k)),
     };
@@ -375,7 +383,7 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
     let mut setup = proof_reads + ap.as_ref().map_or(0, |a| a.lookups) + lists * pass;
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
-    let nb = if plateau { nb.union(Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX)) } else { nb };
+    let nb = if plateau { nb.union(tied.unwrap_or_else(|| Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX))) } else { nb };
     // Gain-pruned lists (a loose bound) are ordered by cost, which cuts the candidate loops
     // short. On 6D N=3 time the segment exchange's kicks are about 13% faster (2 threads,
     // 60,000 kicks, seeds 1-6: 0.75-0.79 s against 0.88-0.90 s), the mean at 1 s the same
