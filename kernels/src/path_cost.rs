@@ -97,8 +97,8 @@ pub fn tour_cost(c: &[f64], n: usize, order: &[u32]) -> f64 {
 ///
 /// Kept out of line: inlined into the sampling loop, the compiler kept the running sum on the
 /// stack, a store and a reload on every arc's serial add. Out of line it stays in a register,
-/// and 1,000,000 random paths on 6D N=3 (2 threads) take 1.16 s rather than 2.3 s (AMD EPYC,
-/// the same sums).
+/// and 1,000,000 random paths on 6D N=3 (2 threads) take 1.03-1.50 s rather than 2.09-2.49 s
+/// (AMD EPYC, `perf/runs/2026-12-24-vm-sample`; the same sums).
 #[inline(never)]
 pub fn path_cost_of<C: ArcCost>(c: &C, order: &[u32]) -> f64 {
     let mut s = 0.0;
