@@ -15,7 +15,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "phasetsp", version, about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search")]
+#[command(name = "phasetsp", version = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("PHASETSP_COMMIT"), ")"), about = "Cheapest open paths through robot phase spaces: exact and heuristic ATSP search")]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,

@@ -261,3 +261,19 @@ fn compare_by_evaluations_does_not_depend_on_threads() {
     assert_eq!(one["rows"][0]["count"], 10000);
     assert_eq!(one, two);
 }
+
+/// `--version` names the commit the binary was built from, wherever it runs: from a
+/// directory outside any repository too (git asked at run time would know nothing there, or
+/// name another repository's commit).
+#[test]
+fn version_names_the_build_commit() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let head = Command::new("git").args(["rev-parse", "--short=12", "HEAD"]).current_dir(root).output().ok();
+    let head = head.filter(|o| o.status.success()).map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    let elsewhere = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_phasetsp")).arg("--version").current_dir(elsewhere.path()).output().unwrap();
+    let version = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    let want = head.unwrap_or_else(|| "unknown".into());
+    assert!(version.contains(&format!("(commit {want})")), "{version}");
+}

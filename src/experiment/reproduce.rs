@@ -69,7 +69,7 @@ pub struct TableRow {
 /// Everything `report.json` holds.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Report {
-    /// Git commit, if known.
+    /// The git commit the binary was built from ("unknown" outside a checkout).
     pub commit: String,
     /// Machine description.
     pub machine: String,
@@ -188,7 +188,7 @@ pub fn reproduce(cfg: &Config) -> Result<Report> {
         table.extend(six_d(&mut cx, sp)?);
     }
     let report = Report {
-        commit: option_env!("PHASETSP_COMMIT").map(String::from).or_else(git_commit).unwrap_or_else(|| "unknown".into()),
+        commit: env!("PHASETSP_COMMIT").into(),
         machine: machine(),
         seed: cfg.seed,
         quick: cfg.quick,
@@ -204,11 +204,6 @@ pub fn reproduce(cfg: &Config) -> Result<Report> {
     let md = markdown(&report);
     crate::error::write_atomic(&cfg.out.join("report.md"), |w| w.write_all(md.as_bytes()))?;
     Ok(report)
-}
-
-fn git_commit() -> Option<String> {
-    let o = std::process::Command::new("git").args(["rev-parse", "--short=12", "HEAD"]).output().ok()?;
-    o.status.success().then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
 }
 
 fn machine() -> String {
