@@ -1,7 +1,8 @@
 //! Embeds the commit this crate is built from as `PHASETSP_COMMIT` (`phasetsp --version`, the
 //! `reproduce` report), so that a result names the build that made it: asking git at run time
 //! would name whatever repository the command happens to run in. Outside a git checkout (a
-//! source archive) it is "unknown".
+//! source archive) it is "unknown". Uncommitted changes are not marked: the perf scripts,
+//! which record them, take the commit from git themselves (`perf/common.sh`).
 
 use std::path::Path;
 use std::process::Command;
