@@ -148,11 +148,11 @@ pub fn stats(m: &CostMatrix, seed: u64) -> MatrixStats {
     }
 }
 
-/// True when the off-diagonal entries of `m` take at most `limit` distinct values: a plateau
-/// instance, where greedy starts break huge ties blindly. Stops at the first value past the
-/// limit, so it costs a few entries on most matrices and one pass (no allocation beyond
-/// `limit` values) on plateau ones.
-pub fn few_distinct(m: &CostMatrix, limit: usize) -> bool {
+/// The distinct off-diagonal entries of `m`, ascending, when there are at most `limit` of
+/// them: a plateau instance, where greedy starts break huge ties blindly. Stops at the first
+/// value past the limit, so it costs a few entries on most matrices and one pass (no
+/// allocation beyond `limit` values) on plateau ones.
+pub fn distinct_values(m: &CostMatrix, limit: usize) -> Option<Vec<f64>> {
     let mut seen: Vec<u64> = Vec::with_capacity(limit + 1);
     let mut last = None;
     for i in 0..m.n() {
@@ -164,13 +164,21 @@ pub fn few_distinct(m: &CostMatrix, limit: usize) -> bool {
             last = Some(b);
             if !seen.contains(&b) {
                 if seen.len() == limit {
-                    return false;
+                    return None;
                 }
                 seen.push(b);
             }
         }
     }
-    true
+    let mut vals: Vec<f64> = seen.into_iter().map(f64::from_bits).collect();
+    vals.sort_by(f64::total_cmp);
+    Some(vals)
+}
+
+/// True when the off-diagonal entries of `m` take at most `limit` distinct values
+/// ([`distinct_values`]).
+pub fn few_distinct(m: &CostMatrix, limit: usize) -> bool {
+    distinct_values(m, limit).is_some()
 }
 
 #[cfg(test)]
@@ -179,7 +187,7 @@ mod tests {
     use crate::matrix::MatrixMeta;
 
     /// `few_distinct` agrees with the full count of `stats` at, below and above the limit, and
-    /// ignores the diagonal.
+    /// ignores the diagonal; `distinct_values` lists them in order.
     #[test]
     fn few_distinct_agrees_with_the_full_count() {
         for (n, modulus) in [(6, 3), (9, 7), (12, 50), (20, 400)] {
@@ -189,6 +197,11 @@ mod tests {
             for limit in [d.saturating_sub(1), d, d + 1] {
                 assert_eq!(few_distinct(&m, limit), d <= limit, "n {n}, {d} values, limit {limit}");
             }
+            // The values themselves, ascending: those of the matrix off its diagonal.
+            let mut want: Vec<f64> = (0..n * n).filter(|k| k / n != k % n).map(|k| m.row(k / n)[k % n]).collect();
+            want.sort_by(f64::total_cmp);
+            want.dedup();
+            assert_eq!(distinct_values(&m, d), Some(want), "n {n}");
         }
     }
 }

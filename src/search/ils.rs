@@ -4,7 +4,11 @@
 //! of consecutive points; the other half reverse the order of three blocks of the walk (or
 //! exchange two) cut only at *bad* arcs (arcs whose head is not among the tail's `GOOD_ARCS`
 //! best candidates), which moves whole stretches of good arcs at once and keeps them intact.
-//! After a long stall without a new best, the kicked tour is kept even if worse
+//! On plateau instances a kicked walk a little worse than the current one (by less than most
+//! of the gap between the two cheapest arc costs) is also kept, one time in twenty
+//! ([`Acceptance::uphill`]): a sideways step between the plateau's levels, which is how walks
+//! leave the levels where they wait longest. After a long stall without a new best, the kicked
+//! tour is kept even if worse
 //! ([`Escape::Kick`]), or, for runs whose start may hold them, every second stall restarts
 //! from a random order ([`Escape::Restart`]). Every [`SLACK_EVERY`] kicks the run sets the
 //! three-block reversal's slack ([`MoveSet::reorder_slack`]) to the largest short head swap
@@ -56,6 +60,43 @@ pub const SLACK_EVERY: u64 = 256;
 /// Kicks per run when neither a time limit nor a kick count is given is bounded by 1 s.
 pub const DEFAULT_SECONDS: f64 = 1.0;
 
+/// On plateau instances, the chance that a kicked walk a little worse than the current one
+/// (by less than [`Acceptance::uphill`]) is kept all the same (drawn only for such walks).
+/// On 6D N=3 time the walks that miss 697.957 at 1 s mostly wait on one level, 697.9775;
+/// saved walks from there, continued on one thread, left it at 0.62-0.73 per second without
+/// the rule and at 1.45-2.16 per second with it (a scratch build: `uphill` 0.10-0.20,
+/// probability 2-10%), and
+/// at 1 s (2 threads, the builds taking turns seed by seed) 375 of 384 seeds reached the
+/// target against 353 (seeds 129-512; 10%: 126 of 128 against 127 at 5%). With `uphill`
+/// past the gap (0.22: giving up a cheapest arc for the next one) the walks drift away
+/// instead: 1.04 escapes per second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps".
+pub const UPHILL_P: f64 = 0.05;
+/// [`Acceptance::uphill`] on plateau instances, as a share of the gap between the two
+/// cheapest distinct arc costs: a walk worse by less than that gap has traded arcs among the
+/// cost levels without giving up a cheapest arc for the next one outright (on 6D N=3 time
+/// the gap is 0.2087, 1.0 - 0.7913, so `uphill` is 0.157; the steps it lets through are
+/// mostly of 0.094, one more join and one more cheap arc, and 0.115).
+pub const UPHILL_GAP: f64 = 0.75;
+
+/// Which kicked walks a run keeps, and what it does when it stalls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Acceptance {
+    /// What to do after `stall_per_node` x n kicks without a new best.
+    pub escape: Escape,
+    /// Kicks without a new best, per node, before the escape.
+    pub stall_per_node: u64,
+    /// A kicked walk worse than the current one by less than this is kept with probability
+    /// [`UPHILL_P`]; 0: only walks no worse are kept (outside the escape).
+    pub uphill: f64,
+}
+
+impl Acceptance {
+    /// Walks no worse than the current one, `escape` after `stall_per_node` x n kicks.
+    pub fn new(escape: Escape, stall_per_node: u64) -> Acceptance {
+        Acceptance { escape, stall_per_node, uphill: 0.0 }
+    }
+}
+
 /// What a run does after `stall_per_node` x n kicks without a new best.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Escape {
@@ -70,18 +111,18 @@ pub enum Escape {
     Restart,
 }
 
-/// Improves `t` in place with local search by `moves` after every kick, escaping after
-/// `stall_per_node` x n kicks without a new best; returns (kicks plus local-search moves
-/// applied, stopped by the clock or an interrupt rather than by the kick count).
+/// Improves `t` in place with local search by `moves` after every kick, keeping kicked walks
+/// and escaping stalls as `acc` says; returns (kicks plus local-search moves applied, stopped
+/// by the clock or an interrupt rather than by the kick count).
 pub fn iterate<C: ArcCost>(
     t: &mut Tour<'_, C>,
     nb: &Neighbours,
     opt: &Options,
     run: u64,
-    escape: Escape,
-    stall_per_node: u64,
+    acc: Acceptance,
     mut moves: MoveSet,
 ) -> (u64, bool) {
+    let Acceptance { escape, stall_per_node, uphill } = acc;
     let mut rng = task_rng(opt.seed ^ SALT, run);
     let n = t.pos.len();
     let last = t.w.len() - 2;
@@ -140,7 +181,9 @@ pub fn iterate<C: ArcCost>(
         enqueue(&mut queue, &mut queued, &touched);
         applied += descend(t, nb, moves, &mut queue, &mut queued, None);
         stall += 1;
-        if t.cost <= cur.cost + t.eps() || stall > stall_limit {
+        // A walk a little worse is drawn for only when it is one, so that with `uphill` 0 the
+        // random stream is what it was without the rule.
+        if t.cost <= cur.cost + t.eps() || stall > stall_limit || (t.cost < cur.cost + uphill && rng.gen_bool(UPHILL_P)) {
             // After a long stall the kicked tour is accepted anyway: a step out of the basin.
             if stall > stall_limit {
                 stall = 0;
@@ -248,7 +291,7 @@ mod tests {
             let go = || {
                 let mut t = Tour::new(&c, &order, 1e-9);
                 let start = t.cost;
-                iterate(&mut t, &nb, &opt, 3, escape, STALL_PER_NODE, MoveSet::ALL);
+                iterate(&mut t, &nb, &opt, 3, Acceptance::new(escape, STALL_PER_NODE), MoveSet::ALL);
                 assert!(t.cost <= start + 1e-9, "{escape:?}");
                 assert!((walk_cost(&c, &t.w) - t.cost).abs() < 1e-9, "{escape:?}");
                 let mut seen = t.order();
@@ -258,6 +301,38 @@ mod tests {
             };
             assert_eq!(go(), go(), "{escape:?}");
         }
+    }
+
+    /// The uphill rule keeps only walks worse by less than `uphill`: on integer costs, where
+    /// walks differ by 1 or more, an `uphill` of 0.5 finds no such walk and leaves the run as
+    /// it was (the random stream included), while 1.5 keeps some walks one unit worse, so the
+    /// run differs. Either way the result is a valid tour, no worse than the start, the same
+    /// for the same seed.
+    #[test]
+    fn uphill_walks_are_kept_only_below_the_threshold() {
+        let n = 50;
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(13);
+        let m: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { 0.0 } else { rng.gen_range(1..10) as f64 }).collect();
+        let c = Dense { c: &m, n };
+        let nb = Neighbours::new(&c, 6);
+        let order: Vec<u32> = (0..n as u32).collect();
+        let opt = Options { iterations: Some(4000), ..Options::default() };
+        let go = |uphill: f64| {
+            let mut t = Tour::arcs_only(&c, &order, 1e-9);
+            let start = t.cost;
+            let acc = Acceptance { uphill, ..Acceptance::new(Escape::Kick, PLATEAU_STALL_PER_NODE) };
+            let (work, _) = iterate(&mut t, &nb, &opt, 1, acc, MoveSet::PLATEAU);
+            assert!(t.cost <= start + 1e-9 && (walk_cost(&c, &t.w) - t.cost).abs() < 1e-9);
+            let mut seen = t.order();
+            seen.sort_unstable();
+            assert_eq!(seen, order);
+            (t.w, work)
+        };
+        let plain = go(0.0);
+        assert_eq!(go(0.5), plain, "no walk is less than 1 worse");
+        let uphill = go(1.5);
+        assert_eq!(go(1.5), uphill, "not repeatable");
+        assert_ne!(uphill, plain, "no walk one unit worse was kept");
     }
 
     /// A block kick cuts only bad arcs, keeps every other arc of the walk, changes the cost by

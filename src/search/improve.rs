@@ -221,8 +221,8 @@ pub const PLATEAU_K: usize = 6;
 /// Whether ILS may treat `m` as a plateau instance: costs that take at most `PLATEAU_VALUES`
 /// distinct values on at most `PLATEAU_MAX` points (6D time grids). It is one when the
 /// assignment bound is loose as well.
-fn few_values(m: &CostMatrix, method: Method) -> bool {
-    method == Method::Ils && m.n() <= PLATEAU_MAX && crate::matrix::stats::few_distinct(m, PLATEAU_VALUES)
+fn few_values(m: &CostMatrix, method: Method) -> Option<Vec<f64>> {
+    (method == Method::Ils && m.n() <= PLATEAU_MAX).then(|| crate::matrix::stats::distinct_values(m, PLATEAU_VALUES)).flatten()
 }
 
 /// Largest loose-bound instance whose odd ILS runs start at random; above it every run starts
@@ -357,7 +357,8 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
     // 4,097 points with the tour matrix: at 60% one 1 s run in six on one thread fell back to
     // nearest neighbour, 3230.56 against 2896.58 on the random grid); past that the search
     // starts from nearest neighbour instead.
-    let few = few_values(m, method);
+    let values = few_values(m, method);
+    let few = values.is_some();
     let k = if few { PLATEAU_K } else { neighbour_k(c.len()) };
     let share = if c.len() > AP_SPARSE_MIN { 0.8 } else { 0.6 };
     // The dense solver's tour matrix is a copy of the whole matrix: an optimisation, left out
@@ -383,6 +384,11 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
     let mut setup = proof_reads + ap.as_ref().map_or(0, |a| a.lookups) + lists * pass;
     let start = if opt.start == Start::Auto { auto_start(method, ap.as_ref(), plateau, n) } else { opt.start.clone() };
     let stall_per_node = if plateau { ils::PLATEAU_STALL_PER_NODE } else { ils::STALL_PER_NODE };
+    // On plateau instances a kicked walk a little worse than the current one is sometimes kept.
+    let uphill = match values.as_deref() {
+        Some([lo, next, ..]) if plateau => ils::UPHILL_GAP * (next - lo),
+        _ => 0.0,
+    };
     let nb = if plateau { nb.union(tied.unwrap_or_else(|| Neighbours::tied(c, LOOSE_EXTRA, TIED_MAX))) } else { nb };
     // Gain-pruned lists (a loose bound) are ordered by cost, which cuts the candidate loops
     // short. On 6D N=3 time the segment exchange's kicks are about 13% faster (2 threads,
@@ -486,8 +492,7 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
                 &nb,
                 &Options { iterations: Some(kicks.min(opt.iterations.unwrap_or(u64::MAX))), evaluations: None, ..opt.clone() },
                 r as u64,
-                ils::Escape::Kick,
-                stall_per_node,
+                ils::Acceptance { uphill, ..ils::Acceptance::new(ils::Escape::Kick, stall_per_node) },
                 moves,
             );
             evals += e;
@@ -505,7 +510,8 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
             // A run from the NN/patching start on a loose-bound instance restarts at random
             // when it stalls: the start's basin can hold it for good (6D N=3 time).
             let escape = if probe && r.is_multiple_of(2) { ils::Escape::Restart } else { ils::Escape::Kick };
-            let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, escape, stall_per_node, moves);
+            let acc = ils::Acceptance { uphill, ..ils::Acceptance::new(escape, stall_per_node) };
+            let (e, s) = ils::iterate(&mut t, &nb, &ils_opt, r as u64, acc, moves);
             evals += e;
             stopped = s;
         }
