@@ -65,17 +65,17 @@ pub const DEFAULT_SECONDS: f64 = 1.0;
 /// On 6D N=3 time the walks that miss 697.957 at 1 s mostly wait on one level, 697.9775;
 /// saved walks from there, continued on one thread, left it at 0.62-0.73 per second without
 /// the rule and at 1.45-2.16 per second with it (a scratch build: `uphill` 0.10-0.20,
-/// probability 2-10%), and
-/// at 1 s (2 threads, the builds taking turns seed by seed) 375 of 384 seeds reached the
-/// target against 353 (seeds 129-512; 10%: 126 of 128 against 127 at 5%). With `uphill`
+/// probability 2-10%). At 1 s (2 threads, the builds taking turns seed by seed) 500 of 512
+/// seeds reached the target against 466 (seeds 1-512; 10%: 126 of 128 against 127 at 5%,
+/// seeds 385-512; `perf/runs/2026-12-24-vm-ttt-3`). With `uphill`
 /// past the gap (0.22: giving up a cheapest arc for the next one) the walks drift away
 /// instead: 1.04 escapes per second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps".
 pub const UPHILL_P: f64 = 0.05;
 /// [`Acceptance::uphill`] on plateau instances, as a share of the gap between the two
 /// cheapest distinct arc costs: a walk worse by less than that gap has traded arcs among the
 /// cost levels without giving up a cheapest arc for the next one outright (on 6D N=3 time
-/// the gap is 0.2087, 1.0 - 0.7913, so `uphill` is 0.157; the steps it lets through are
-/// mostly of 0.094, one more join and one more cheap arc, and 0.115).
+/// the gap is 0.2087, 1.0 - 0.7913, so `uphill` is 0.157; steps below it are for example
+/// 0.094, one more join and one more cheap arc, and 0.115, one join and two cheap arcs fewer).
 pub const UPHILL_GAP: f64 = 0.75;
 
 /// Which kicked walks a run keeps, and what it does when it stalls.
