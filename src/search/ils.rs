@@ -8,11 +8,11 @@
 //! of the gap between the two cheapest arc costs) is also kept, one time in twenty
 //! ([`Acceptance::uphill`]): a sideways step between the plateau's levels, which is how walks
 //! leave the levels where they wait longest. After a long stall without a new best, the kicked
-//! tour is kept even if worse
-//! ([`Escape::Kick`]), or, for runs whose start may hold them, every second stall restarts
-//! from a random order ([`Escape::Restart`]). Every [`SLACK_EVERY`] kicks the run sets the
-//! three-block reversal's slack ([`MoveSet::reorder_slack`]) to the largest short head swap
-//! gain in its walk, so that the repair finds such reversals from either end.
+//! tour is kept even if worse ([`Escape::Kick`]), or, for runs whose start may hold them,
+//! every second stall restarts from a random order ([`Escape::Restart`]). Every
+//! [`SLACK_EVERY`] kicks the run sets the three-block reversal's slack
+//! ([`MoveSet::reorder_slack`]) to the largest short head swap gain in its walk, so that the
+//! repair finds such reversals from either end.
 //!
 //! Stops on the deadline, on Ctrl-C, after a fixed number of kicks (`iterations`), or once
 //! its kicks and moves, each counted as a look at every node of the walk, reach an evaluation
@@ -67,9 +67,9 @@ pub const DEFAULT_SECONDS: f64 = 1.0;
 /// the rule and at 1.45-2.16 per second with it (a scratch build: `uphill` 0.10-0.20,
 /// probability 2-10%). At 1 s (2 threads, the builds taking turns seed by seed) 500 of 512
 /// seeds reached the target against 466 (seeds 1-512; 10%: 126 of 128 against 127 at 5%,
-/// seeds 385-512; `perf/runs/2026-12-24-vm-ttt-3`). With `uphill`
-/// past the gap (0.22: giving up a cheapest arc for the next one) the walks drift away
-/// instead: 1.04 escapes per second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps".
+/// seeds 385-512; `perf/runs/2026-12-24-vm-ttt-3`). With `uphill` past the gap (0.22:
+/// giving up a cheapest arc for the next one) the walks drift away instead: 1.04 escapes per
+/// second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps".
 pub const UPHILL_P: f64 = 0.05;
 /// [`Acceptance::uphill`] on plateau instances, as a share of the gap between the two
 /// cheapest distinct arc costs: a walk worse by less than that gap has traded arcs among the
