@@ -175,27 +175,21 @@ pub fn distinct_values(m: &CostMatrix, limit: usize) -> Option<Vec<f64>> {
     Some(vals)
 }
 
-/// True when the off-diagonal entries of `m` take at most `limit` distinct values
-/// ([`distinct_values`]).
-pub fn few_distinct(m: &CostMatrix, limit: usize) -> bool {
-    distinct_values(m, limit).is_some()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::matrix::MatrixMeta;
 
-    /// `few_distinct` agrees with the full count of `stats` at, below and above the limit, and
-    /// ignores the diagonal; `distinct_values` lists them in order.
+    /// `distinct_values` agrees with the full count of `stats` at, below and above the limit,
+    /// ignores the diagonal, and lists the values in order.
     #[test]
-    fn few_distinct_agrees_with_the_full_count() {
+    fn distinct_values_agree_with_the_full_count() {
         for (n, modulus) in [(6, 3), (9, 7), (12, 50), (20, 400)] {
             let data: Vec<f64> = (0..n * n).map(|k| if k / n == k % n { -1.0 } else { ((k * 7919) % modulus) as f64 }).collect();
             let m = CostMatrix::from_vec(n, data, MatrixMeta::external("t")).unwrap();
             let d = stats(&m, 1).distinct_values as usize;
             for limit in [d.saturating_sub(1), d, d + 1] {
-                assert_eq!(few_distinct(&m, limit), d <= limit, "n {n}, {d} values, limit {limit}");
+                assert_eq!(distinct_values(&m, limit).is_some(), d <= limit, "n {n}, {d} values, limit {limit}");
             }
             // The values themselves, ascending: those of the matrix off its diagonal.
             let mut want: Vec<f64> = (0..n * n).filter(|k| k / n != k % n).map(|k| m.row(k / n)[k % n]).collect();

@@ -218,9 +218,9 @@ pub const PLATEAU_MAX: usize = 2000;
 /// 1-24: 698.302, 698.305, 698.336); at 10 s, seeds 1-8, 697.885 against 697.914.
 pub const PLATEAU_K: usize = 6;
 
-/// Whether ILS may treat `m` as a plateau instance: costs that take at most `PLATEAU_VALUES`
-/// distinct values on at most `PLATEAU_MAX` points (6D time grids). It is one when the
-/// assignment bound is loose as well.
+/// The distinct arc costs of `m`, ascending, where ILS may treat it as a plateau instance:
+/// costs that take at most `PLATEAU_VALUES` distinct values on at most `PLATEAU_MAX` points
+/// (6D time grids). It is one when the assignment bound is loose as well.
 fn few_values(m: &CostMatrix, method: Method) -> Option<Vec<f64>> {
     (method == Method::Ils && m.n() <= PLATEAU_MAX).then(|| crate::matrix::stats::distinct_values(m, PLATEAU_VALUES)).flatten()
 }
