@@ -4,8 +4,8 @@
 //! of consecutive points; the other half reverse the order of three blocks of the walk (or
 //! exchange two) cut only at *bad* arcs (arcs whose head is not among the tail's `GOOD_ARCS`
 //! best candidates), which moves whole stretches of good arcs at once and keeps them intact.
-//! On plateau instances a kicked walk a little worse than the current one (by less than most
-//! of the gap between the two cheapest arc costs) is also kept, one time in twenty
+//! On plateau instances a kicked walk a little worse than the current one (by less than half
+//! the gap between the two cheapest arc costs) is also kept, three times in five
 //! ([`Acceptance::uphill`]): a sideways step between the plateau's levels, which is how walks
 //! leave the levels where they wait longest. After a long stall without a new best, the kicked
 //! tour is kept even if worse ([`Escape::Kick`]), or, for runs whose start may hold them,
@@ -65,18 +65,24 @@ pub const DEFAULT_SECONDS: f64 = 1.0;
 /// On 6D N=3 time the walks that miss 697.957 at 1 s mostly wait on one level, 697.9775;
 /// saved walks from there, continued on one thread, left it at 0.62-0.73 per second without
 /// the rule and at 1.45-2.16 per second with it (a scratch build: `uphill` 0.10-0.20,
-/// probability 2-10%). At 1 s (2 threads, the builds taking turns seed by seed) 500 of 512
-/// seeds reached the target against 466 (seeds 1-512; 10%: 126 of 128 against 127 at 5%,
-/// seeds 385-512; `perf/runs/2026-12-24-vm-ttt-3`). With `uphill` past the gap (0.22:
-/// giving up a cheapest arc for the next one) the walks drift away instead: 1.04 escapes per
-/// second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps".
-pub const UPHILL_P: f64 = 0.05;
+/// probability 2-10%). Time to the target (3 s limit, 2 threads, the settings taking turns
+/// seed by seed over 512 seeds each, scratch builds): with `uphill` at 3/4 of the gap the
+/// probability hardly mattered (2% to 35%), while at half the gap it did, 5% being no
+/// better than 3/4 there and 60% the best tried: mean 0.334 s against 0.432 s for 3/4 and 5%,
+/// 509 of 512 seeds within 1 s against 491 (seeds 4001-4512; 100%: 0.347 s). With `uphill`
+/// past the gap (0.22: giving up a cheapest arc for the next one) the walks drift away
+/// instead: 1.04 escapes per second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps" and
+/// "Sideways steps, narrower and more often"; `perf/runs/2026-12-24-vm-ttt-4`.
+pub const UPHILL_P: f64 = 0.6;
 /// [`Acceptance::uphill`] on plateau instances, as a share of the gap between the two
 /// cheapest distinct arc costs: a walk worse by less than that gap has traded arcs among the
-/// cost levels without giving up a cheapest arc for the next one outright (on 6D N=3 time
-/// the gap is 0.2087, 1.0 - 0.7913, so `uphill` is 0.157; steps below it are for example
-/// 0.094, one more join and one more cheap arc, and 0.115, one join and two cheap arcs fewer).
-pub const UPHILL_GAP: f64 = 0.75;
+/// cost levels without giving up a cheapest arc for the next one outright. On 6D N=3 time
+/// the gap is 0.2087 (1.0 - 0.7913) and `uphill` 0.104: it admits the step of 0.094, one
+/// more join (1.30) and one more cheap arc (0.79) in place of two of 1.0, and not that of
+/// 0.115, one join and two cheap arcs fewer, which 3/4 of the gap (0.157) admitted as well.
+/// At 0.4 (0.083, without the 0.094 step) the time to the target was 33% longer than at
+/// half the gap (probability 20%, seeds 3001-3384).
+pub const UPHILL_GAP: f64 = 0.5;
 
 /// Which kicked walks a run keeps, and what it does when it stalls.
 #[derive(Clone, Copy, Debug, PartialEq)]
