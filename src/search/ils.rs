@@ -65,14 +65,15 @@ pub const DEFAULT_SECONDS: f64 = 1.0;
 /// On 6D N=3 time the walks that miss 697.957 at 1 s mostly wait on one level, 697.9775;
 /// saved walks from there, continued on one thread, left it at 0.62-0.73 per second without
 /// the rule and at 1.45-2.16 per second with it (a scratch build: `uphill` 0.10-0.20,
-/// probability 2-10%). Time to the target (3 s limit, 2 threads, the settings taking turns
-/// seed by seed over 512 seeds each, scratch builds): with `uphill` at 3/4 of the gap the
-/// probability hardly mattered (2% to 35%), while at half the gap it did, 5% being no
-/// better than 3/4 there and 60% the best tried: mean 0.334 s against 0.432 s for 3/4 and 5%,
-/// 509 of 512 seeds within 1 s against 491 (seeds 4001-4512; 100%: 0.347 s). With `uphill`
-/// past the gap (0.22: giving up a cheapest arc for the next one) the walks drift away
-/// instead: 1.04 escapes per second at 2%, 0.15 at 10%. perf/ils.md, "Sideways steps" and
-/// "Sideways steps, narrower and more often"; `perf/runs/2026-12-24-vm-ttt-4`.
+/// probability 2-10%). Time to the target (3 s limit, 2 threads, samples of 128 to 512 seeds
+/// with the settings taking turns seed by seed, scratch builds): with `uphill` at 3/4 of the
+/// gap the probability hardly mattered (2% to 35%), while at half the gap it did, 5% being
+/// no better than 3/4 there and 60% the best tried (100% about as good): mean 0.334 s against
+/// 0.432 s for 3/4 and 5% (seeds 4001-4512). At 1 s, on fresh seeds 5001-5512, 510 of 512
+/// reached the target against 493. With `uphill` past the gap (0.22: giving up a cheapest
+/// arc for the next one) the walks drift away instead: 1.04 escapes per second at 2%, 0.15
+/// at 10%. perf/ils.md, "Sideways steps" and "Sideways steps, narrower and more often";
+/// `perf/runs/2026-12-24-vm-ttt-4`.
 pub const UPHILL_P: f64 = 0.6;
 /// [`Acceptance::uphill`] on plateau instances, as a share of the gap between the two
 /// cheapest distinct arc costs: a walk worse by less than that gap has traded arcs among the
