@@ -62,18 +62,11 @@ pub const DEFAULT_SECONDS: f64 = 1.0;
 
 /// On plateau instances, the chance that a kicked walk a little worse than the current one
 /// (by less than [`Acceptance::uphill`]) is kept all the same (drawn only for such walks).
-/// On 6D N=3 time the walks that miss 697.957 at 1 s mostly wait on one level, 697.9775;
-/// saved walks from there, continued on one thread, left it at 0.62-0.73 per second without
-/// the rule and at 1.45-2.16 per second with it (a scratch build: `uphill` 0.10-0.20,
-/// probability 2-10%). Time to the target (3 s limit, 2 threads, samples of 128 to 512 seeds
-/// with the settings taking turns seed by seed, scratch builds): with `uphill` at 3/4 of the
-/// gap the probability hardly mattered (2% to 35%), while at half the gap it did, 5% being
-/// no better than 3/4 there and 60% the best tried (100% about as good): mean 0.334 s against
-/// 0.432 s for 3/4 and 5% (seeds 4001-4512). At 1 s, on fresh seeds 5001-5512, 510 of 512
-/// reached the target against 493. With `uphill` past the gap (0.22: giving up a cheapest
-/// arc for the next one) the walks drift away instead: 1.04 escapes per second at 2%, 0.15
-/// at 10%. perf/ils.md, "Sideways steps" and "Sideways steps, narrower and more often";
-/// `perf/runs/2026-12-24-vm-ttt-4`.
+/// On 6D N=3 time, by time to 697.957 (3 s limit, 2 threads, settings taking turns seed by
+/// seed): with `uphill` at half the gap the time falls as this rises to about 60% (100%:
+/// about as good), and 60% took 0.334 s by mean against 0.432 s for the rule before (3/4 of
+/// the gap, 5%; seeds 4001-4512); at 1 s 510 of 512 fresh seeds reached the target against
+/// 493. perf/ils.md, "Sideways steps, narrower and more often"; `perf/runs/2026-12-24-vm-ttt-4`.
 pub const UPHILL_P: f64 = 0.6;
 /// [`Acceptance::uphill`] on plateau instances, as a share of the gap between the two
 /// cheapest distinct arc costs: a walk worse by less than that gap has traded arcs among the
@@ -82,7 +75,9 @@ pub const UPHILL_P: f64 = 0.6;
 /// more join (1.30) and one more cheap arc (0.79) in place of two of 1.0, and not that of
 /// 0.115, one join and two cheap arcs fewer, which 3/4 of the gap (0.157) admitted as well.
 /// At 0.4 (0.083, without the 0.094 step) the time to the target was 33% longer than at
-/// half the gap (probability 20%, seeds 3001-3384).
+/// half the gap (probability 20%, seeds 3001-3384); past the gap (0.22) walks drift away
+/// from the trap rather than out of it (0.15 escapes per second at 10%, against 0.62-0.73
+/// with no rule; perf/ils.md, "Sideways steps").
 pub const UPHILL_GAP: f64 = 0.5;
 
 /// Which kicked walks a run keeps, and what it does when it stalls.

@@ -222,7 +222,11 @@ pub const PLATEAU_K: usize = 6;
 /// costs that take at most `PLATEAU_VALUES` distinct values on at most `PLATEAU_MAX` points
 /// (6D time grids). It is one when the assignment bound is loose as well.
 fn few_values(m: &CostMatrix, method: Method) -> Option<Vec<f64>> {
-    (method == Method::Ils && m.n() <= PLATEAU_MAX).then(|| crate::matrix::stats::distinct_values(m, PLATEAU_VALUES)).flatten()
+    if method == Method::Ils && m.n() <= PLATEAU_MAX {
+        crate::matrix::stats::distinct_values(m, PLATEAU_VALUES)
+    } else {
+        None
+    }
 }
 
 /// Largest loose-bound instance whose odd ILS runs start at random; above it every run starts
