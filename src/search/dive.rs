@@ -15,7 +15,7 @@
 //! use phasetsp::bound::assignment::Assignment;
 //! use phasetsp::path::Objective;
 //! use phasetsp::search::{dive, Stop};
-//! let lim = dive::Limits { max_nodes: 100, short: false, max_work: u64::MAX };
+//! let lim = dive::Limits { max_nodes: 100, short: false, max_work: u64::MAX, goal: f64::NEG_INFINITY };
 //! // Two 2-cycles (0 1) and (2 3) are the assignment; the cheapest tour joins them.
 //! let inf = f64::INFINITY;
 //! #[rustfmt::skip]
@@ -190,11 +190,12 @@ struct Dive<'a> {
 }
 
 impl Dive<'_> {
-    /// Out of nodes or time; or past twice the nodes its first tour took: the dive's first
+    /// Out of nodes or time, or at the goal; or past twice the nodes its first tour took: the dive's first
     /// tours are what it is for, and backtracking at the bottom of the tree rarely beats them.
     fn stopped(&self) -> bool {
         self.nodes >= self.lim.max_nodes.min(self.cap)
             || (self.lim.short && self.first > 0 && self.nodes >= 2 * self.first)
+            || self.best <= self.lim.goal
             || self.stop.done()
     }
 
@@ -375,7 +376,7 @@ impl<'a> Candidates<'a> {
         let mut hint = 0;
         for _ in 0..count {
             d.cap = if lim.short && hint > 0 { 2 * hint } else { u64::MAX };
-            if stop.done() || d.s.work >= lim.max_work {
+            if stop.done() || d.s.work >= lim.max_work || d.best <= lim.goal {
                 break;
             }
             d.nodes = 0;
@@ -401,6 +402,9 @@ pub struct Limits {
     pub short: bool,
     /// Arc lookups after which no further dive starts (`u64::MAX`: no limit).
     pub max_work: u64,
+    /// A tour at or below this cost ends the dives (`f64::NEG_INFINITY`: none), so that a
+    /// search with a target spends no more of its time on them once they have reached it.
+    pub goal: f64,
 }
 
 #[cfg(test)]
@@ -430,8 +434,13 @@ mod tests {
                 let start: Vec<u32> = (0..n as u32).collect();
                 let brute = crate::search::brute::solve(&m, obj, &Default::default()).unwrap();
                 let cand = Candidates::new(n, obj, &w, &root, &start, big);
-                let found =
-                    cand.dives(&start, &Limits { max_nodes: u64::MAX, short: false, max_work: u64::MAX }, 1, &Stop::new(), &mut rng);
+                let found = cand.dives(
+                    &start,
+                    &Limits { max_nodes: u64::MAX, short: false, max_work: u64::MAX, goal: f64::NEG_INFINITY },
+                    1,
+                    &Stop::new(),
+                    &mut rng,
+                );
                 let best = found.as_ref().map_or(path::cost(&m, obj, &start), |p| path::cost(&m, obj, p));
                 assert!((best - brute.cost).abs() < 1e-9, "seed {seed} {obj:?}: dive {best}, brute {}", brute.cost);
                 if let Some(p) = found {
@@ -452,7 +461,7 @@ mod tests {
             let root = Assignment::solve(big, &w).unwrap();
             let start: Vec<u32> = (0..n as u32).rev().collect();
             let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
-            let lim = Limits { max_nodes: 200, short: true, max_work: u64::MAX };
+            let lim = Limits { max_nodes: 200, short: true, max_work: u64::MAX, goal: f64::NEG_INFINITY };
             if let Some(p) = cand.dives(&start, &lim, 4, &Stop::new(), &mut crate::search::task_rng(seed, 0)) {
                 path::validate(&p, n).unwrap();
                 assert!(path::cost(&m, Objective::Path, &p) < path::cost(&m, Objective::Path, &start));
@@ -471,12 +480,45 @@ mod tests {
         let start: Vec<u32> = (0..n as u32).rev().collect();
         let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
         let work = |count: usize, max_work: u64| {
-            let lim = Limits { max_nodes: 200, short: false, max_work };
+            let lim = Limits { max_nodes: 200, short: false, max_work, goal: f64::NEG_INFINITY };
             cand.dives_counted(&start, &lim, count, &Stop::new(), &mut crate::search::task_rng(4, 0)).1
         };
         let one = work(1, u64::MAX);
         assert!(one >= big as u64, "{one}");
         assert!(work(4, u64::MAX) > one);
         assert_eq!(work(4, 1), one);
+    }
+
+    /// A goal ends the dives at the first tour that reaches it: with the goal at what one dive
+    /// finds, eight dives take no more work than that one (though without the goal they go on
+    /// to cheaper tours) and return a tour at the goal; a goal the start already meets leaves
+    /// the start, with no dive.
+    #[test]
+    fn dives_stop_at_the_goal() {
+        let mut later_better = 0;
+        for seed in 0..10 {
+            let n = 30;
+            let m = random(n, seed);
+            let (big, w) = tour_matrix(&m, Objective::Path);
+            let root = Assignment::solve(big, &w).unwrap();
+            let start: Vec<u32> = (0..n as u32).rev().collect();
+            let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
+            let cost = |p: &[u32]| path::cost(&m, Objective::Path, p);
+            let dives = |count: usize, goal: f64| {
+                let lim = Limits { max_nodes: 200, short: true, max_work: u64::MAX, goal };
+                let (p, work) = cand.dives_counted(&start, &lim, count, &Stop::new(), &mut crate::search::task_rng(seed, 0));
+                (p.map(|p| cost(&p)), work)
+            };
+            let (Some(first), one) = dives(1, f64::NEG_INFINITY) else { continue };
+            let (eight, more) = dives(8, f64::NEG_INFINITY);
+            let (at_goal, work) = dives(8, first);
+            assert!(at_goal.unwrap() <= first && work <= one, "seed {seed}: {work} against {one}");
+            if eight.unwrap() < first {
+                later_better += 1;
+                assert!(more > one);
+            }
+            assert_eq!(dives(8, cost(&start)), (None, 0), "seed {seed}");
+        }
+        assert!(later_better >= 3, "{later_better} seeds where the later dives find cheaper tours");
     }
 }

@@ -476,7 +476,8 @@ fn solve_with<C: Transposable>(m: &CostMatrix, c: &C, obj: Objective, method: Me
         let max_work = run_budget.map_or(u64::MAX, |b| (DIVE_SHARE * b as f64) as u64);
         let (order, dived) = match &dive {
             Some(cand) => {
-                let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true, max_work };
+                let goal = opt.target.map_or(f64::NEG_INFINITY, |g| g + eps);
+                let lim = super::dive::Limits { max_nodes: DIVE_NODES, short: true, max_work, goal };
                 let mut rng = super::task_rng(opt.seed ^ DIVE_SALT, r as u64);
                 let (found, work) = cand.dives_counted(&order, &lim, DIVES, &dive_stop, &mut rng);
                 (found.unwrap_or(order), work.div_ceil(big))
