@@ -450,21 +450,40 @@ mod tests {
         }
     }
 
+    /// A random 30-point path instance with its tour matrix and root assignment, and the
+    /// reversed identity order as the start: what the restricted dives below search from.
+    struct Case {
+        m: CostMatrix,
+        w: Vec<f64>,
+        root: Assignment,
+        start: Vec<u32>,
+    }
+
+    impl Case {
+        const N: usize = 30;
+        fn new(seed: u64) -> Case {
+            let m = random(Case::N, seed);
+            let (big, w) = tour_matrix(&m, Objective::Path);
+            let root = Assignment::solve(big, &w).unwrap();
+            Case { m, w, root, start: (0..Case::N as u32).rev().collect() }
+        }
+        /// Three candidates out and in per node.
+        fn candidates(&self) -> Candidates<'_> {
+            Candidates::new(Case::N, Objective::Path, &self.w, &self.root, &self.start, 3)
+        }
+    }
+
     /// Restricted to few candidates and few nodes, what it returns is still a valid order,
     /// cheaper than the start.
     #[test]
     fn restricted_dive_returns_valid_cheaper_orders() {
         for seed in 0..20 {
-            let n = 30;
-            let m = random(n, seed);
-            let (big, w) = tour_matrix(&m, Objective::Path);
-            let root = Assignment::solve(big, &w).unwrap();
-            let start: Vec<u32> = (0..n as u32).rev().collect();
-            let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
+            let case = Case::new(seed);
+            let (m, start, cand) = (&case.m, &case.start, case.candidates());
             let lim = Limits { max_nodes: 200, short: true, max_work: u64::MAX, goal: f64::NEG_INFINITY };
-            if let Some(p) = cand.dives(&start, &lim, 4, &Stop::new(), &mut crate::search::task_rng(seed, 0)) {
-                path::validate(&p, n).unwrap();
-                assert!(path::cost(&m, Objective::Path, &p) < path::cost(&m, Objective::Path, &start));
+            if let Some(p) = cand.dives(start, &lim, 4, &Stop::new(), &mut crate::search::task_rng(seed, 0)) {
+                path::validate(&p, Case::N).unwrap();
+                assert!(path::cost(m, Objective::Path, &p) < path::cost(m, Objective::Path, start));
             }
         }
     }
@@ -473,18 +492,14 @@ mod tests {
     /// work cap stops them between dives: with a cap of one lookup only the first dive runs.
     #[test]
     fn dives_count_their_work_and_stop_at_the_cap() {
-        let n = 30;
-        let m = random(n, 4);
-        let (big, w) = tour_matrix(&m, Objective::Path);
-        let root = Assignment::solve(big, &w).unwrap();
-        let start: Vec<u32> = (0..n as u32).rev().collect();
-        let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
+        let case = Case::new(4);
+        let (start, cand) = (&case.start, case.candidates());
         let work = |count: usize, max_work: u64| {
             let lim = Limits { max_nodes: 200, short: false, max_work, goal: f64::NEG_INFINITY };
-            cand.dives_counted(&start, &lim, count, &Stop::new(), &mut crate::search::task_rng(4, 0)).1
+            cand.dives_counted(start, &lim, count, &Stop::new(), &mut crate::search::task_rng(4, 0)).1
         };
         let one = work(1, u64::MAX);
-        assert!(one >= big as u64, "{one}");
+        assert!(one > Case::N as u64, "{one}");
         assert!(work(4, u64::MAX) > one);
         assert_eq!(work(4, 1), one);
     }
@@ -497,16 +512,12 @@ mod tests {
     fn dives_stop_at_the_goal() {
         let mut later_better = 0;
         for seed in 0..10 {
-            let n = 30;
-            let m = random(n, seed);
-            let (big, w) = tour_matrix(&m, Objective::Path);
-            let root = Assignment::solve(big, &w).unwrap();
-            let start: Vec<u32> = (0..n as u32).rev().collect();
-            let cand = Candidates::new(n, Objective::Path, &w, &root, &start, 3);
-            let cost = |p: &[u32]| path::cost(&m, Objective::Path, p);
+            let case = Case::new(seed);
+            let (m, start, cand) = (&case.m, &case.start, case.candidates());
+            let cost = |p: &[u32]| path::cost(m, Objective::Path, p);
             let dives = |count: usize, goal: f64| {
                 let lim = Limits { max_nodes: 200, short: true, max_work: u64::MAX, goal };
-                let (p, work) = cand.dives_counted(&start, &lim, count, &Stop::new(), &mut crate::search::task_rng(seed, 0));
+                let (p, work) = cand.dives_counted(start, &lim, count, &Stop::new(), &mut crate::search::task_rng(seed, 0));
                 (p.map(|p| cost(&p)), work)
             };
             let (Some(first), one) = dives(1, f64::NEG_INFINITY) else { continue };
@@ -517,7 +528,7 @@ mod tests {
                 later_better += 1;
                 assert!(more > one);
             }
-            assert_eq!(dives(8, cost(&start)), (None, 0), "seed {seed}");
+            assert_eq!(dives(8, cost(start)), (None, 0), "seed {seed}");
         }
         assert!(later_better >= 3, "{later_better} seeds where the later dives find cheaper tours");
     }
