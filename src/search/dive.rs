@@ -190,8 +190,9 @@ struct Dive<'a> {
 }
 
 impl Dive<'_> {
-    /// Out of nodes or time, or at the goal; or past twice the nodes its first tour took: the dive's first
-    /// tours are what it is for, and backtracking at the bottom of the tree rarely beats them.
+    /// Out of nodes or time, or at the goal; or past twice the nodes its first tour took: the
+    /// dive's first tours are what it is for, and backtracking at the bottom of the tree rarely
+    /// beats them.
     fn stopped(&self) -> bool {
         self.nodes >= self.lim.max_nodes.min(self.cap)
             || (self.lim.short && self.first > 0 && self.nodes >= 2 * self.first)
@@ -505,9 +506,9 @@ mod tests {
     }
 
     /// A goal ends the dives at the first tour that reaches it: with the goal at what one dive
-    /// finds, eight dives take no more work than that one (though without the goal they go on
-    /// to cheaper tours) and return a tour at the goal; a goal the start already meets leaves
-    /// the start, with no dive.
+    /// finds, eight dives take no more work than that one and return a tour at the goal
+    /// (without the goal, on some seeds, they go on to cheaper tours with more work); a goal
+    /// the start already meets leaves the start, with no dive.
     #[test]
     fn dives_stop_at_the_goal() {
         let mut later_better = 0;
