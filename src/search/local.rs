@@ -19,8 +19,10 @@ pub struct MoveSet {
     pub two_opt: bool,
     /// Segment insertion (1-3 points, either orientation).
     pub or_opt: bool,
-    /// Orientation-preserving segment exchange (3-opt "or3opt") and point exchange.
+    /// Orientation-preserving segment exchange (3-opt "or3opt").
     pub swap: bool,
+    /// Point exchange: two points change places.
+    pub exchange: bool,
     /// Three-block reversal (`A X Y Z B -> A Z Y X B`, the asymmetric double bridge) with one
     /// of its two head swaps short: at most [`three_blocks::REORDER_SPAN`] positions long, or
     /// across a run of cheaper arcs next to a node's arc ([`three_blocks::evaluate`]).
@@ -30,8 +32,8 @@ pub struct MoveSet {
     /// partner beside its far cut to make up: part (2) of [`three_blocks::evaluate`]. 0 in the
     /// constants; ILS sets it to the largest short swap gain in its walk ([`crate::search::ils`]).
     pub reorder_slack: f64,
-    /// Evaluate the reversal at a node only where the segment and point exchanges find no
-    /// improving move there. The node is looked at again after the move it gets, so a local
+    /// Evaluate the reversal at a node only where the exchanges (segment, and point where on)
+    /// find no improving move there. The node is looked at again after the move it gets, so a local
     /// optimum still admits no reversal; the repair takes the cheaper moves first and skips
     /// the reversal's search for them (the costliest: 56% of ILS's time on 6D N=3 time). Set
     /// on plateau instances ([`MoveSet::PLATEAU`]): there kicks are 15% faster and, at 1 s (2
@@ -53,11 +55,15 @@ impl MoveSet {
     }
     /// No move: the base of the others, each naming the moves it turns on.
     pub const NONE: MoveSet =
-        MoveSet { two_opt: false, or_opt: false, swap: false, reorder: false, reorder_slack: 0.0, reorder_last: false };
+        MoveSet { two_opt: false, or_opt: false, swap: false, exchange: false, reorder: false, reorder_slack: 0.0, reorder_last: false };
     /// Every move.
-    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, reorder: true, ..MoveSet::NONE };
-    /// ILS's moves on plateau instances: segment and point exchange and the three-block reversal,
-    /// no Or-opt or 2-opt. Or-opt's unreversed
+    pub const ALL: MoveSet = MoveSet { two_opt: true, or_opt: true, swap: true, exchange: true, reorder: true, ..MoveSet::NONE };
+    /// ILS's moves on plateau instances: segment exchange and the three-block reversal, no point
+    /// exchange, Or-opt or 2-opt. Without the point exchange kicks are about 20% faster, and on
+    /// 6D N=3 time the time to 697.957 (3 s limit, 2 threads, the two taking turns seed by
+    /// seed) fell by 0.071 s (standard error 0.020, seeds 9001-9256) and 0.060 s (0.015, seeds
+    /// 9301-9684), about 14%; at 10 s (seeds 1-8) 697.584 against 697.562, within the noise;
+    /// `perf/runs/2026-12-24-vm-ttt-5`. Or-opt's unreversed
     /// insertions are segment exchanges (found from the exchange's cuts) and took 43% of the
     /// evaluation time: without it ILS makes about twice the kicks per second (6D N=3 time, 2
     /// threads, seeds 1-48: 698.67 at 1 s against 698.83). Reversals rarely pay where the
@@ -120,13 +126,11 @@ pub fn descend<C: ArcCost>(
         if moves.two_opt {
             consider(two_opt::evaluate(t, a, nb.out(a)));
         }
-        let mut exchanged = false;
-        if moves.swap {
-            let (swap, exchange) = (segment_exchange::evaluate(t, a, nb), point_exchange::evaluate(t, a, nb));
-            exchanged = swap.is_some() || exchange.is_some();
-            consider(swap);
-            consider(exchange);
-        }
+        let swap = if moves.swap { segment_exchange::evaluate(t, a, nb) } else { None };
+        let exchange = if moves.exchange { point_exchange::evaluate(t, a, nb) } else { None };
+        let exchanged = swap.is_some() || exchange.is_some();
+        consider(swap);
+        consider(exchange);
         if moves.reorder && !(moves.reorder_last && exchanged) {
             consider(three_blocks::evaluate(t, a, nb, three_blocks::REORDER_SPAN, moves.reorder_slack, moves.reorder_last));
         }
@@ -200,18 +204,20 @@ mod tests {
             let mut order: Vec<u32> = (0..n as u32).collect();
             order.shuffle(&mut rng);
             let mut t = Tour::arcs_only(&c, &order, 1e-9);
-            let exchanges = MoveSet { reorder: false, ..MoveSet::PLATEAU };
+            // With and without the point exchange (ILS's plateau moves leave it out).
+            let base = MoveSet { exchange: round % 4 < 2, ..MoveSet::PLATEAU };
+            let exchanges = MoveSet { reorder: false, ..base };
             while local_search(&mut t, &nb, exchanges, &Stop::new()) > 0 {}
             let mut u = t.clone();
             // Reversals left at the exchanges' optimum: the moves the rule must still find.
             reversals +=
                 (0..n as u32).filter(|&a| three_blocks::evaluate(&u, a, &nb, three_blocks::REORDER_SPAN, 0.0, false).is_some()).count();
-            let moves = MoveSet { reorder_slack: [0.0, 2.0][round % 2], ..MoveSet::PLATEAU };
+            let moves = MoveSet { reorder_slack: [0.0, 2.0][round % 2], ..base };
             assert!(moves.reorder_last);
             while local_search(&mut u, &nb, moves, &Stop::new()) > 0 {}
             for a in 0..n as u32 {
                 assert!(
-                    segment_exchange::evaluate(&u, a, &nb).is_none() && point_exchange::evaluate(&u, a, &nb).is_none(),
+                    segment_exchange::evaluate(&u, a, &nb).is_none() && !(moves.exchange && point_exchange::evaluate(&u, a, &nb).is_some()),
                     "round {round}, node {a}"
                 );
                 assert!(
@@ -240,7 +246,7 @@ mod tests {
             let mut t = Tour::new(&c, &order, 1e-9);
             // Don't-look bits can leave a move that a later move made improving at a node not
             // re-examined, so search again from every node until a pass finds nothing.
-            while local_search(&mut t, &nb, MoveSet { swap: true, ..MoveSet::NONE }, &Stop::new()) > 0 {}
+            while local_search(&mut t, &nb, MoveSet { swap: true, exchange: true, ..MoveSet::NONE }, &Stop::new()) > 0 {}
             let last = t.w.len() - 2;
             for i in 0..last {
                 for j in i + 1..last {

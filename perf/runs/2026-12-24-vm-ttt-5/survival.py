@@ -1,15 +1,19 @@
 """Survival of the time to the target for one setting of tuning-3s.txt.
 
-Usage: python3 survival.py LABEL FILE...   (LABEL as in the first column, e.g. "pk:")
+Usage: python3 survival.py LABEL SAMPLES FILE...   (LABEL as in the first column, e.g. "pk:";
+SAMPLES: comma-separated sample names, as after "## sample", or "all")
 
 Prints the share of seeds still short of the target after t seconds and the rate at which
 they reach it between consecutive t: -ln(S(t2)/S(t1)) / (t2 - t1). Misses count as never.
 """
 import sys, math
-pat = sys.argv[1]; t = []
-for f in sys.argv[2:]:
+pat = sys.argv[1]; samples = sys.argv[2].split(','); t = []
+for f in sys.argv[3:]:
+    sample = None
     for l in open(f):
+        if l.startswith('## sample'): sample = l.split()[-1]
         if l.startswith('#'): continue
+        if samples != ['all'] and sample not in samples: continue
         p = l.split()
         if ' '.join(p[:-4]) != pat: continue
         t.append(float(p[-2]) if p[-1] == 'True' else math.inf)
