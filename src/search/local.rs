@@ -33,8 +33,8 @@ pub struct MoveSet {
     /// constants; ILS sets it to the largest short swap gain in its walk ([`crate::search::ils`]).
     pub reorder_slack: f64,
     /// Evaluate the reversal at a node only where the exchanges (segment, and point where on)
-    /// find no improving move there. The node is looked at again after the move it gets, so a local
-    /// optimum still admits no reversal; the repair takes the cheaper moves first and skips
+    /// find no improving move there. The node is looked at again after the move it gets, so a
+    /// local optimum still admits no reversal; the repair takes the cheaper moves first and skips
     /// the reversal's search for them (the costliest: 56% of ILS's time on 6D N=3 time). Set
     /// on plateau instances ([`MoveSet::PLATEAU`]): there kicks are 15% faster and, at 1 s (2
     /// threads, interleaved seed by seed with the build before), 222 of 256 seeds (1665-1920)
